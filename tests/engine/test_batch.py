@@ -247,3 +247,21 @@ def test_diagnostics_report_how_each_run_was_found(paper):
     assert run.method[2] == batch_steady.NOT_PERIODIC_EARLY
     assert 0.0 < run.spectral_radius[1] < 1.0
     assert np.all(run.evaluations > 0)
+
+
+def test_failed_shots_at_most_double_the_cost_of_settling(paper):
+    # The inverted law at 0.788 Hz has no periodic response within max_time:
+    # Newton shots at lags 1-8 all fail. Before the budget they took 907 of
+    # the run's 1002 simulated periods (1271 s for a 120 s max_time).
+    options = SteadyOptions()
+    run = solve_batch([Case(paper, Sine(0.7880293000746187), "inverted")], options)
+    state = run.states[0]
+    assert not state.periodic
+    assert run.method[0] == batch_steady.NOT_PERIODIC_AT_MAX_TIME
+    # the run's own periods (up to max_time) plus at most as many in failed shots
+    period = 1.0 / 0.7880293000746187
+    own = np.ceil(options.max_time / period) * period
+    assert own <= state.simulated_time <= 2.0 * own + 13 * period  # + the first k = 1 shot
+    reference = steady_state_reference(Case(paper, Sine(0.7880293000746187), "inverted"),
+                                       options)
+    assert not reference.periodic

@@ -25,7 +25,10 @@ states kept as in the reference. At each boundary:
    forced orbit is stable). The Jacobian of the map is taken by finite
    differences (``n`` extra integrations of k periods, once more from the
    current iterate if Newton stalls) and updated by Broyden's rank-one
-   formula. The conserved quantities (the total air mass; each chamber's
+   formula. Failed shots are work lost: a shot at k >= 2 is tried only while
+   the periods already lost to shots that found no stable orbit, plus its
+   own least cost ``(n + 1) k``, stay within the periods the run has
+   integrated itself. The conserved quantities (the total air mass; each chamber's
    when the valve never opens; both pressures without an air spring) are
    appended as equations: the map leaves them unchanged, so without them
    Newton would drift along that neutral direction onto a neighbouring
@@ -806,10 +809,20 @@ def _prediction_mismatch(jac, error, maps, y, x_star, scale):
 
 @njit(cache=True, no_cpython_wrapper=True)
 def _shooting_candidate(boundaries, j, attempts, next_try, max_multiple, min_window,
-                        min_periods, cost, period, settle_guess, scale, level):
-    """The period multiple worth a Newton shot at boundary j, 0 if none."""
+                        min_periods, cost, period, settle_guess, scale, level, lost):
+    """The period multiple worth a Newton shot at boundary j, 0 if none.
+
+    ``lost`` is the number of input periods already spent on shots that
+    found no stable orbit. A shot at lag k >= 2 costs at least (n + 1) k
+    periods (the map and its finite-difference Jacobian); it is tried only
+    while ``lost`` plus that cost stays within the j periods the run has
+    integrated itself, so failed shots at most double the cost of settling.
+    """
+    n = boundaries.shape[1]
     for k in range(1, max_multiple + 1):
         if attempts[k] >= 3 or j < next_try[k]:
+            continue
+        if k >= 2 and lost + (n + 1) * k > j:
             continue
         if (k == 1 and attempts[1] == 0 and j == min_periods
                 and cost * period < 0.5 * settle_guess):
@@ -997,6 +1010,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     next_extrapolation = 0
     shot_jac = np.empty((n, n))
     shot_noise = np.zeros(1)
+    lost = 0.0
     noise_floor = 0.0
     level = accept
     pending_error = np.empty(n)
@@ -1117,7 +1131,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             cost = n + 5
             candidate = _shooting_candidate(boundaries, j, attempts, next_try, max_multiple,
                                             min_window, min_periods, cost, period,
-                                            settle_guess, scale, level)
+                                            settle_guess, scale, level, lost)
             if candidate > 0:
                 k = candidate
                 attempts[k] += 1
@@ -1129,6 +1143,10 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                                      counters, violation, max_steps, x_star,
                                                      image, shot_jac, shot_noise)
                 noise_floor = max(noise_floor, shot_noise[0])
+                if outcome == _SHOT_FAILED or (outcome == _SHOT_UNSTABLE and k >= 2):
+                    # An unstable forced (k = 1) orbit is a finding (it
+                    # allows the early exit); anything else found nothing.
+                    lost += spent / period
                 level = max(accept, 3.0 * noise_floor)
                 simulated += spent
                 if status != 0:
