@@ -265,3 +265,41 @@ def test_failed_shots_at_most_double_the_cost_of_settling(paper):
     reference = steady_state_reference(Case(paper, Sine(0.7880293000746187), "inverted"),
                                        options)
     assert not reference.periodic
+
+
+# Low-frequency runs where the open valve makes the pressure equalisation stiff:
+# Radau IIA integrates them (law, parameter changes, frequency [Hz]).
+STIFF = [
+    ("fixed", {}, 0.5),
+    ("direct", {}, 0.6),
+    ("inverted", {}, 0.7),
+    ("skyhook-continuous", {}, 0.6),
+    ("direct", {"valve_time_constant": 0.01}, 0.6),
+    ("groundhook", {"valve_hysteresis": 0.01}, 0.6),
+]
+
+
+@pytest.fixture(scope="module")
+def stiff_runs(paper):
+    cases = [Case(paper.replace(**changes), Sine(f), law) for law, changes, f in STIFF]
+    radau = solve_batch(cases)
+    explicit = solve_batch(cases, BatchOptions(stiff_trial=10**9))  # Dormand-Prince only
+    return cases, radau, explicit
+
+
+@pytest.mark.parametrize("index", range(len(STIFF)), ids=[f"{s[0]}-{s[2]}Hz" for s in STIFF])
+def test_stiff_runs_match_the_reference(stiff_runs, index):
+    cases, radau, explicit = stiff_runs
+    reference = steady_state_reference(cases[index])
+    assert radau.states[index].period_multiple == reference.period_multiple == 1
+    # measured 2e-10 to 1.5e-7
+    for run in (radau, explicit):
+        ratio = run.states[index].transmissibility / reference.transmissibility
+        assert np.all(np.abs(ratio - 1.0) < 1e-5)
+
+
+def test_radau_cuts_the_cost_of_the_stiff_runs(stiff_runs):
+    _, radau, explicit = stiff_runs
+    # the fixed valve at 0.5 Hz: 4585 against 34937 evaluations (measured)
+    assert radau.evaluations[0] < explicit.evaluations[0] / 4
+    assert np.all(radau.evaluations <= 1.05 * explicit.evaluations)

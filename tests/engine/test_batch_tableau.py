@@ -3,8 +3,9 @@
 Independent truth: the Runge-Kutta order conditions (Butcher trees up to
 order 5; Hairer, Norsett, Wanner, Solving ODEs I, Table II.2.2) in exact
 rational arithmetic for Dormand-Prince 5(4) and its continuous extension,
-and the convergence order of Shampine's Rosenbrock 4(3) observed on a
-non-autonomous problem with a known solution.
+and for Radau IIA the collocation conditions its constants must satisfy, its
+convergence order observed on a non-autonomous problem with a known
+solution, and its stiff accuracy on the Prothero-Robinson problem.
 """
 
 from fractions import Fraction
@@ -76,21 +77,52 @@ def test_dense_output_is_fourth_order_and_continuous(theta):
         assert weights == T._B
 
 
-def _rosenbrock_step(f, jacobian, t, y, h):
-    J, ft = jacobian(t, y)
-    W = np.eye(y.size) / (h * T.ROS4_GAMMA) - J
-    u = []
-    value = f(t, y)
-    for s in range(4):
-        if 0 < s < 3:  # the fourth stage reuses the third's point
-            value = f(t + T.ROS4_ALPHA[s] * h, y + sum(T.ROS4_A[s, j] * u[j] for j in range(s)))
-        rhs = value + T.ROS4_D[s] * h * ft + sum(T.ROS4_C[s, j] / h * u[j] for j in range(s))
-        u.append(np.linalg.solve(W, rhs))
-    new = y + sum(T.ROS4_B[i] * u[i] for i in range(4))
-    return new, new - sum(T.ROS4_E[i] * u[i] for i in range(4))
+def _radau_matrix():
+    """Radau IIA coefficients from the collocation conditions sum_j a_ij c_j^(k-1) = c_i^k / k."""
+    c = T.RADAU_C
+    vandermonde = np.array([[cj ** (k - 1) for cj in c] for k in (1, 2, 3)])
+    powers = np.array([[ci ** k / k for k in (1, 2, 3)] for ci in c])
+    return np.linalg.solve(vandermonde, powers.T).T
 
 
-def test_rosenbrock_is_fourth_order_with_a_third_order_embedding():
+def test_radau_constants_are_those_of_the_collocation_method():
+    A = _radau_matrix()
+    # the last row is the quadrature weights (stiffly accurate), which integrate t^4 exactly
+    assert np.isclose(A[2] @ T.RADAU_C ** 4, 1.0 / 5.0, rtol=1e-13)
+    # T and TI decouple A^-1 into the real eigenvalue and the complex pair
+    assert np.allclose(T.RADAU_TI @ T.RADAU_T, np.eye(3), atol=1e-14)
+    alpha, beta = T.RADAU_MU_COMPLEX.real, -T.RADAU_MU_COMPLEX.imag
+    blocks = np.array([[T.RADAU_MU_REAL, 0, 0], [0, alpha, beta], [0, -beta, alpha]])
+    assert np.allclose(T.RADAU_TI @ np.linalg.inv(A) @ T.RADAU_T, blocks, atol=1e-12)
+    # the dense output is the polynomial through 0 at theta = 0 and Z_i at c_i
+    Z = np.random.default_rng(1).normal(size=(3, 2))
+    Q = Z.T @ T.RADAU_P
+    for i, ci in enumerate(T.RADAU_C):
+        assert np.allclose(Q @ np.array([ci, ci ** 2, ci ** 3]), Z[i], atol=1e-12)
+
+
+def _radau_step(f, jacobian, t, y, h):
+    """One Radau IIA step solved to convergence (full Newton on the stages)."""
+    A = _radau_matrix()
+    n = y.size
+    Z = np.zeros((3, n))
+    for _ in range(50):
+        stages = [f(t + T.RADAU_C[i] * h, y + Z[i]) for i in range(3)]
+        residual = (Z - h * A @ np.array(stages)).ravel()
+        J = np.block([[np.eye(n) * (i == j) - h * A[i, j] * jacobian(t + T.RADAU_C[j] * h,
+                                                                       y + Z[j])[0]
+                       for j in range(3)] for i in range(3)])
+        delta = np.linalg.solve(J, -residual).reshape(3, n)
+        Z += delta
+        if np.abs(delta).max() < 1e-15:
+            break
+    J0, _ = jacobian(t, y)
+    error = np.linalg.solve(T.RADAU_MU_REAL / h * np.eye(n) - J0,
+                            f(t, y) + T.RADAU_E @ Z / h)
+    return y + Z[2], error
+
+
+def test_radau_is_fifth_order_with_a_third_order_error_estimate():
     # y0' = -(y0 - sin t) + cos t + 0.1 (y1^2 - cos^2 t), y1' = -2 (y1 - cos t) - sin t:
     # exact solution (sin t, cos t).
     def f(t, y):
@@ -98,23 +130,35 @@ def test_rosenbrock_is_fourth_order_with_a_third_order_embedding():
                          -2.0 * (y[1] - np.cos(t)) - np.sin(t)])
 
     def jacobian(t, y):
-        J = np.array([[-1.0, 0.2 * y[1]], [0.0, -2.0]])
-        ft = np.array([np.cos(t) - np.sin(t) + 0.2 * np.cos(t) * np.sin(t), 2.0 * -np.sin(t)
-                       - np.cos(t)])
-        return J, ft
+        return np.array([[-1.0, 0.2 * y[1]], [0.0, -2.0]]), None
 
-    errors, embedded = [], []
-    for steps in (20, 40, 80):
+    errors, estimates = [], []
+    for steps in (8, 16, 32):
         h = 2.0 / steps
         y = np.array([0.0, 1.0])
-        z = y.copy()
         for i in range(steps):
-            y, _ = _rosenbrock_step(f, jacobian, i * h, y, h)
-            _, z = _rosenbrock_step(f, jacobian, i * h, z, h)
-        exact = np.array([np.sin(2.0), np.cos(2.0)])
-        errors.append(np.abs(y - exact).max())
-        embedded.append(np.abs(z - exact).max())
+            y, estimate = _radau_step(f, jacobian, i * h, y, h)
+        errors.append(np.abs(y - np.array([np.sin(2.0), np.cos(2.0)])).max())
+        _, estimate = _radau_step(f, jacobian, 0.0, np.array([0.0, 1.0]), h)
+        estimates.append(np.abs(estimate).max())
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    embedded_orders = np.log2(np.array(embedded[:-1]) / np.array(embedded[1:]))
-    assert np.all(orders > 3.7)
-    assert np.all((embedded_orders > 2.7) & (embedded_orders < 3.5))
+    estimate_orders = np.log2(np.array(estimates[:-1]) / np.array(estimates[1:]))
+    assert np.all(orders > 4.6)  # measured 4.99
+    # the local estimate is of an order-3 embedded solution: O(h^4)
+    assert np.all((estimate_orders > 3.5) & (estimate_orders < 4.6))
+
+
+def test_radau_is_stiffly_accurate_where_the_explicit_pair_is_unstable():
+    # Prothero-Robinson y' = lambda (y - sin t) + cos t, lambda = -1e6: one step of
+    # h = 0.1 (lambda h = -1e5) lands on the slow solution sin t.
+    lam = -1e6
+
+    def f(t, y):
+        return lam * (y - np.sin(t)) + np.cos(t)
+
+    def jacobian(t, y):
+        return np.array([[lam]]), None
+
+    y, estimate = _radau_step(f, jacobian, 0.0, np.array([0.0]), 0.1)
+    assert abs(y[0] - np.sin(0.1)) < 1e-10  # measured 7e-13
+    assert abs(estimate[0]) < 1e-10

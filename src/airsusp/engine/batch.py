@@ -12,10 +12,10 @@ one thread from its own data only, so the numbers do not depend on the
 thread count, on the other runs in the batch or on their order.
 
 The method (details in :mod:`airsusp.engine.batch_integrator`,
-:mod:`airsusp.engine.batch_rosenbrock` and :mod:`airsusp.engine.batch_steady`;
+:mod:`airsusp.engine.batch_radau` and :mod:`airsusp.engine.batch_steady`;
 figures in docs/performance.md): Dormand-Prince 5(4) with PI step-size
-control (:mod:`airsusp.engine.tableau`), or a Rosenbrock 4(3) method where a
-run measures stiff; valve switches located on the step's interpolant and the
+control (:mod:`airsusp.engine.tableau`), or Radau IIA of order 5 where a run
+measures stiff; valve switches located on the step's interpolant and the
 step cut there; steady state by the reference's own period test,
 accelerated by extrapolation of the boundary states and by Newton shooting
 on the period map, with subharmonic and non-periodic responses reported as
@@ -40,7 +40,7 @@ from numba import njit, prange, types
 from airsusp.control import commanded_diameter
 from airsusp.engine import batch_steady as S
 from airsusp.engine.batch_integrator import ADVANCE_TYPE, advance, make_problem
-from airsusp.engine.batch_rosenbrock import advance_rosenbrock
+from airsusp.engine.batch_radau import advance_radau
 from airsusp.engine.cases import Case, SteadyOptions, SteadyState
 from airsusp.engine.reference import state_scales
 from airsusp.errors import ParameterError, PhysicalRangeError
@@ -89,10 +89,11 @@ class BatchOptions(SteadyOptions):
         tolerance [-]; steady state is declared at
         ``max(tolerance, noise_factor * integrator_tolerance)``.
     stiff_trial : int
-        When Dormand-Prince needs more right-hand-side evaluations than this
-        for the second input period (the orifice makes the run stiff), the
-        third is integrated with the Rosenbrock method and the cheaper of
-        the two goes on [-]. The Rosenbrock method is compiled on first need.
+        When Dormand-Prince, tried on the first eighth of the first input
+        period, needs more right-hand-side evaluations than this per period
+        (the orifice makes the run stiff), the first period is integrated
+        with Radau IIA instead, and the cheaper of the two per unit time
+        integrates the rest of the run [-].
     """
 
     integrator_tolerance: float = 1e-7
@@ -102,7 +103,7 @@ class BatchOptions(SteadyOptions):
     fd_step: float = 1e-3
     max_steps: int = 5_000_000
     noise_factor: float = 100.0
-    stiff_trial: int = 8000
+    stiff_trial: int = 2000
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -438,20 +439,11 @@ def solve_batch(cases: Sequence[Case], options: SteadyOptions | None = None,
     arrays = (*(getattr(packed, f.name) for f in fields(_Packed)), settings, response,
               forcing, final_state, result_floats, result_ints, violation)
     with numba.parallel_chunksize(1):
-        # The Rosenbrock method is compiled only when a stiff run needs it:
-        # until then Dormand-Prince stands in for it (and is never asked to).
         for start in range(0, count, block):
             indices = order[start:start + block]
-            kernel(indices, solve, advance, advance, S.steady_state_case, *arrays)
-            done = int(np.count_nonzero(result_ints[indices, S.STATUS] != S.RETRY_STIFF))
-            if progress is not None and done:
-                progress(done)
-        stiff = order[result_ints[:, S.STATUS] == S.RETRY_STIFF]
-        if stiff.size:
-            settings[S.STIFF_AVAILABLE] = 1.0
-            kernel(stiff, solve, advance, advance_rosenbrock, S.steady_state_case, *arrays)
+            kernel(indices, solve, advance, advance_radau, S.steady_state_case, *arrays)
             if progress is not None:
-                progress(int(stiff.size))
+                progress(int(indices.size))
     states = []
     for i, case in enumerate(cases):
         n = _state_count(case)

@@ -253,19 +253,45 @@ def record_violation(violation, t, state):
         violation[1 + i] = state[i]
 
 
-@njit(cache=True, no_cpython_wrapper=True)
-def _dense(y, K, h, theta, out):
-    """Interpolant y(t + theta h) of the last step into ``out`` (Shampine's extension)."""
-    n = y.shape[0]
-    w0 = theta * (_P[0, 0] + theta * (_P[0, 1] + theta * (_P[0, 2] + theta * _P[0, 3])))
-    w2 = theta * (_P[2, 0] + theta * (_P[2, 1] + theta * (_P[2, 2] + theta * _P[2, 3])))
-    w3 = theta * (_P[3, 0] + theta * (_P[3, 1] + theta * (_P[3, 2] + theta * _P[3, 3])))
-    w4 = theta * (_P[4, 0] + theta * (_P[4, 1] + theta * (_P[4, 2] + theta * _P[4, 3])))
-    w5 = theta * (_P[5, 0] + theta * (_P[5, 1] + theta * (_P[5, 2] + theta * _P[5, 3])))
-    w6 = theta * (_P[6, 0] + theta * (_P[6, 1] + theta * (_P[6, 2] + theta * _P[6, 3])))
-    for i in range(n):
-        out[i] = y[i] + h * (w0 * K[0, i] + w2 * K[2, i] + w3 * K[3, i] + w4 * K[4, i]
-                             + w5 * K[5, i] + w6 * K[6, i])
+@njit(cache=True)
+def dense_coefficients(K, h, D):
+    """Shampine's fourth-order interpolant of the last step as powers of theta.
+
+    ``y(t + theta h) = y + sum_m D[m] theta^(m+1)`` with
+    ``D[m] = h sum_i P[i, m] K_i`` (:mod:`airsusp.engine.tableau`).
+    """
+    n = K.shape[1]
+    for m in range(4):
+        for i in range(n):
+            acc = 0.0
+            for s in range(7):
+                acc += _P[s, m] * K[s, i]
+            D[m, i] = h * acc
+
+
+@njit(cache=True)
+def polynomial_point(y, D, theta, out):
+    """A step's interpolant ``y + sum_m D[m] theta^(m+1)`` at theta into ``out``."""
+    for i in range(y.shape[0]):
+        out[i] = y[i] + theta * (D[0, i] + theta * (D[1, i] + theta * (D[2, i]
+                                                                       + theta * D[3, i])))
+
+
+@njit(cache=True)
+def fill_samples(y, D, t, h, until, end_state, t_end, sample_times, samples, next_sample):
+    """Fill the samples at times <= ``until`` from the step's interpolant.
+
+    A sample at or after ``t_end`` (the end of the integration) takes
+    ``end_state`` exactly. Returns the first sample not yet filled.
+    """
+    while next_sample < sample_times.shape[0] and sample_times[next_sample] <= until:
+        if sample_times[next_sample] >= t_end:
+            for i in range(y.shape[0]):
+                samples[next_sample, i] = end_state[i]
+        else:
+            polynomial_point(y, D, (sample_times[next_sample] - t) / h, samples[next_sample])
+        next_sample += 1
+    return next_sample
 
 
 @njit(cache=True, no_cpython_wrapper=True)
@@ -304,16 +330,11 @@ def _error_norm(y, y_new, K, h, rtol, atol):
 
 
 @njit(cache=True, no_cpython_wrapper=True)
-def _factor_on_step(problem, y, K, h, t, theta, index, work, signs):
-    _dense(y, K, h, theta, work)
-    return factor_values(problem, t + theta * h, work, signs)[index]
-
-
-@njit(cache=True, no_cpython_wrapper=True)
-def _locate_zero(problem, y, K, h, t, index, signs, value_end, work):
+def locate_zero(problem, y, D, h, t, index, signs, value_end, work):
     """theta in (0, 1] of the zero of factor ``index`` on the step's interpolant.
 
-    The factor has the tracked ``sign`` at the step's start and ``value_end``
+    The interpolant is :func:`polynomial_point` with coefficients ``D``. The
+    factor has the tracked ``sign`` at the step's start and ``value_end``
     (of the other sign, or zero) at its end. Illinois variant of regula falsi
     (Dowell and Jarratt 1971), to the rounding level of t.
     """
@@ -330,7 +351,8 @@ def _locate_zero(problem, y, K, h, t, index, signs, value_end, work):
         theta = hi - g_hi * (hi - lo) / (g_hi - g_lo)
         if not (lo < theta < hi):
             theta = 0.5 * (lo + hi)
-        g = _factor_on_step(problem, y, K, h, t, theta, index, work, signs)
+        polynomial_point(y, D, theta, work)
+        g = factor_values(problem, t + theta * h, work, signs)[index]
         if g == 0.0:
             return theta
         if (g > 0.0) == (g_hi > 0.0):
@@ -344,6 +366,93 @@ def _locate_zero(problem, y, K, h, t, index, signs, value_end, work):
                 g_hi *= 0.5
             side = -1
     return hi
+
+
+@njit(cache=True, no_cpython_wrapper=True)
+def switch_in_step(problem, switching, y, D, y_new, t, h, t_end, last, signs, work):
+    """The earliest zero of a switching factor inside the step from (t, y) to (t + h, y_new).
+
+    Located on the interpolant ``D`` (:func:`polynomial_point`). Returns
+    (which factor, -1 if none changed sign; its theta; the other factor's
+    theta, 2 if it did not cross; the switch time [s], not after t_end on the
+    last step).
+    """
+    theta_switch = 2.0
+    theta_second = 2.0
+    which = -1
+    if not switching:
+        return which, theta_switch, theta_second, t
+    g1, g2 = factor_values(problem, t + h, y_new, signs)
+    for index in range(2):
+        g_end = g1 if index == 0 else g2
+        if signs[index] * g_end <= 0.0:
+            theta = locate_zero(problem, y, D, h, t, index, signs, g_end, work)
+            if theta < theta_switch:
+                theta_second = theta_switch
+                theta_switch = theta
+                which = index
+            elif theta < theta_second:
+                theta_second = theta
+    t_switch = t + theta_switch * h
+    if last:
+        t_switch = min(t_switch, t_end)
+    return which, theta_switch, theta_second, t_switch
+
+
+@njit(cache=True, no_cpython_wrapper=True)
+def begin(problem, fresh, t, y, f0, mode, sample_times, samples, next_sample, counters,
+          violation):
+    """Start of an integration call: f0 = f(t, y) if ``fresh``, samples due at t.
+
+    Returns (first sample not yet filled, the model's status at (t, y)).
+    """
+    if fresh:
+        status = derivative(problem, t, y, f0, mode)
+        counters[EVALUATIONS] += 1
+        if status != 0:
+            record_violation(violation, t, y)
+            return next_sample, status
+    while next_sample < sample_times.shape[0] and sample_times[next_sample] <= t:
+        for i in range(y.shape[0]):
+            samples[next_sample, i] = y[i]
+        next_sample += 1
+    return next_sample, 0
+
+
+@njit(cache=True, no_cpython_wrapper=True)
+def finish(problem, t, y, scratch, counters, violation):
+    """The end state checked against the physical range (mode 0, as the reference)."""
+    status = derivative(problem, t, y, scratch, 0)
+    counters[EVALUATIONS] += 1
+    if status != 0:
+        record_violation(violation, t, y)
+    return status
+
+
+@njit(cache=True, no_cpython_wrapper=True)
+def restart_at_switch(problem, t_switch, switch_state, y, f0, signs, which, theta_switch,
+                      theta_second, h, mode, counters, last_switch, rapid, violation):
+    """Move the run to a located switch and change the valve mode there.
+
+    ``y`` takes ``switch_state``, the tracked signs flip
+    (:func:`register_switch`) and ``f0`` becomes f in the new mode. Returns
+    (mode, rapid-switch count, status): STATUS_CHATTER at CHATTER_COUNT rapid
+    switches, else the model's status at the switch (recorded in
+    ``violation`` if not 0).
+    """
+    for i in range(y.shape[0]):
+        y[i] = switch_state[i]
+    rapid = register_switch(signs, which, theta_switch, theta_second, t_switch, h, mode,
+                            counters, last_switch, rapid)
+    if rapid >= CHATTER_COUNT:
+        record_violation(violation, t_switch, y)
+        return mode, rapid, STATUS_CHATTER
+    mode = mode_of(signs)
+    status = derivative(problem, t_switch, y, f0, mode)
+    counters[EVALUATIONS] += 1
+    if status != 0:
+        record_violation(violation, t_switch, y)
+    return mode, rapid, status
 
 
 @njit(cache=True)
@@ -514,21 +623,16 @@ def advance(problem, switching, fresh, t, t_end, y, K, work, h, signs, rtol, ato
     y_new = work[0]
     stage = work[1]
     probe = work[2]
+    D = np.empty((4, n))
     mode = mode_of(signs) if switching else 0
-    if fresh:
-        status = derivative(problem, t, y, K[0], mode)
-        counters[EVALUATIONS] += 1
-        if status != 0:
-            record_violation(violation, t, y)
-            return t, h, next_sample, status
+    next_sample, status = begin(problem, fresh, t, y, K[0], mode, sample_times, samples,
+                                next_sample, counters, violation)
+    if status != 0:
+        return t, h, next_sample, status
     previous_error = 1e-4
     last_switch = -1e300
     rapid = 0
     n_samples = sample_times.shape[0]
-    while next_sample < n_samples and sample_times[next_sample] <= t:
-        for i in range(n):
-            samples[next_sample, i] = y[i]
-        next_sample += 1
     steps = 0
     while t < t_end:
         if steps >= max_steps:
@@ -558,65 +662,31 @@ def advance(problem, switching, fresh, t, t_end, y, K, work, h, signs, rtol, ato
                                          _MIN_FACTOR, _MAX_FACTOR)
         if last and h_next < h:
             h_next = h
-        # Earliest zero of a switching factor inside the step.
-        theta_switch = 2.0
-        theta_second = 2.0
-        which = -1
         if switching:
-            g1, g2 = factor_values(problem, t + h_try, y_new, signs)
-            for index in range(2):
-                g_end = g1 if index == 0 else g2
-                if signs[index] * g_end <= 0.0:
-                    theta = _locate_zero(problem, y, K, h_try, t, index, signs, g_end, probe)
-                    if theta < theta_switch:
-                        theta_second = theta_switch
-                        theta_switch = theta
-                        which = index
-                    elif theta < theta_second:
-                        theta_second = theta
+            dense_coefficients(K, h_try, D)
+        which, theta_switch, theta_second, t_switch = switch_in_step(
+            problem, switching, y, D, y_new, t, h_try, t_end, last, signs, probe)
         if which >= 0:
-            t_switch = t + theta_switch * h_try
-            if last:
-                t_switch = min(t_switch, t_end)
-            while next_sample < n_samples and sample_times[next_sample] <= t_switch:
-                _dense(y, K, h_try, (sample_times[next_sample] - t) / h_try,
-                       samples[next_sample])
-                next_sample += 1
-            _dense(y, K, h_try, theta_switch, probe)
-            for i in range(n):
-                y[i] = probe[i]
-            t = t_switch
-            rapid = register_switch(signs, which, theta_switch, theta_second, t, h_try, mode,
-                                    counters, last_switch, rapid)
-            last_switch = t
-            if rapid >= CHATTER_COUNT:
-                record_violation(violation, t, y)
-                return t, h, next_sample, STATUS_CHATTER
-            mode = mode_of(signs)
-            status = derivative(problem, t, y, K[0], mode)
-            counters[EVALUATIONS] += 1
+            next_sample = fill_samples(y, D, t, h_try, t_switch, y_new, np.inf, sample_times,
+                                       samples, next_sample)
+            polynomial_point(y, D, theta_switch, probe)
+            mode, rapid, status = restart_at_switch(problem, t_switch, probe, y, K[0], signs,
+                                                    which, theta_switch, theta_second, h_try,
+                                                    mode, counters, last_switch, rapid,
+                                                    violation)
+            t = last_switch = t_switch
             if status != 0:
-                record_violation(violation, t, y)
                 return t, h_next, next_sample, status
             h = max(h_next, 1e-9)
             continue
         t_new = t_end if last else t + h_try
-        while next_sample < n_samples and sample_times[next_sample] <= t_new:
-            if last and sample_times[next_sample] >= t_end:
-                for i in range(n):
-                    samples[next_sample, i] = y_new[i]
-            else:
-                _dense(y, K, h_try, (sample_times[next_sample] - t) / h_try,
-                       samples[next_sample])
-            next_sample += 1
+        if next_sample < n_samples and sample_times[next_sample] <= t_new:
+            dense_coefficients(K, h_try, D)
+            next_sample = fill_samples(y, D, t, h_try, t_new, y_new, t_end if last else np.inf,
+                                       sample_times, samples, next_sample)
         t = t_new
         for i in range(n):
             y[i] = y_new[i]
             K[0, i] = K[6, i]
         h = h_next
-    status = derivative(problem, t, y, work[3], 0)
-    counters[EVALUATIONS] += 1
-    if status != 0:
-        record_violation(violation, t, y)
-        return t, h, next_sample, status
-    return t, h, next_sample, 0
+    return t, h, next_sample, finish(problem, t, y, work[3], counters, violation)

@@ -95,7 +95,6 @@ from airsusp.physics.geometry import interpolate_geometry
 __all__ = [
     "RESULT_FLOATS",
     "RESULT_INTS",
-    "RETRY_STIFF",
     "SETTINGS",
     "STEADY_STATE_SIGNATURE",
     "STEADY_STATE_TYPE",
@@ -119,11 +118,11 @@ FD_STEP = 10
 MAX_STEPS = 11
 NOISE_FACTOR = 12
 STIFF_TRIAL = 13
-STIFF_AVAILABLE = 14
-SETTINGS = 15
+SETTINGS = 14
 
-#: Status asking the caller to run the case again with the stiff method.
-RETRY_STIFF = -1
+#: Share of the first input period integrated by Dormand-Prince to measure
+#: its cost before choosing the method [-].
+PROBE_FRACTION = 0.125
 
 # Indices of the float results.
 SIMULATED_TIME = 0
@@ -883,9 +882,11 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
         Whether the valve law switches.
     explicit, stiff : first-class functions
         :func:`~airsusp.engine.batch_integrator.advance` (Dormand-Prince) and
-        :func:`~airsusp.engine.batch_rosenbrock.advance_rosenbrock`, called
-        through pointers (``ADVANCE_TYPE``). Periods 2 and 3 are integrated
-        with one each; the one that needed fewer right-hand-side evaluations
+        :func:`~airsusp.engine.batch_radau.advance_radau` (Radau IIA), called
+        through pointers (``ADVANCE_TYPE``). Dormand-Prince is tried on the
+        first eighth of period 1; when its cost per period exceeds
+        ``stiff_trial`` evaluations, Radau IIA integrates period 1, and the
+        one that needed fewer right-hand-side evaluations per unit time
         integrates the rest of the run.
     y0 : ndarray
         Initial state (static equilibrium) [SI].
@@ -929,7 +930,6 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     fd_step = settings[FD_STEP]
     max_steps = int(settings[MAX_STEPS])
     stiff_trial = settings[STIFF_TRIAL]
-    stiff_available = settings[STIFF_AVAILABLE] != 0.0
     # Differences below the integration noise cannot be resolved: the noise
     # of the period map is about (steps per period) x (local tolerance)
     # where the orifice law is not smooth (measured, docs/performance.md).
@@ -963,7 +963,9 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     no_times = np.empty(0)
     no_samples = np.empty((0, n))
     advance = explicit
-    explicit_cost = 0
+    explicit_rate = 0.0
+    trial_state = np.empty(n)
+    trial_signs = np.ones(2)
     if switching:
         probe = y0.copy()
         probe_signs = np.ones(2)
@@ -1025,25 +1027,31 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             times[m] = t0 + m * step_time
         switches_before = counters[SWITCHES]
         evaluations_before = counters[_EVALUATIONS_COUNTER]
-        if j == 3 and explicit_cost > stiff_trial:
-            advance = stiff
+        samples = ring[slot * spp:(slot + 1) * spp]
+        if j == 1:
+            # Measure and choose: Dormand-Prince on the first eighth of the
+            # period (a trial, thrown away); if its rate exceeds stiff_trial
+            # evaluations per period, Radau IIA integrates period 1, and the
+            # cheaper of the two per unit time integrates the rest.
+            for c in range(n):
+                trial_state[c] = y[c]
+            trial_signs[0] = signs[0]
+            trial_signs[1] = signs[1]
+            _, _, _, _ = explicit(problem, switching, True, t0, t0 + PROBE_FRACTION * period,
+                                  trial_state, K, work[:4], h, trial_signs, 0.0, atol, h_max,
+                                  no_times, no_samples, 0, counters, max_steps, violation)
+            counters[SWITCHES] = switches_before
+            explicit_rate = (counters[_EVALUATIONS_COUNTER] - evaluations_before) / PROBE_FRACTION
+            if explicit_rate > stiff_trial:
+                advance = stiff
+        before = counters[_EVALUATIONS_COUNTER]
         _, h, _, status = advance(problem, switching, j <= 3, t0, j * period, y, K, work[:4], h,
-                                  signs, 0.0, atol, h_max, times,
-                                  ring[slot * spp:(slot + 1) * spp], 0, counters, max_steps,
-                                  violation)
-        simulated += period
-        # Measure and choose: Dormand-Prince on period 2, Rosenbrock on
-        # period 3; the cheaper integrates the rest.
-        if j == 2:
-            explicit_cost = counters[_EVALUATIONS_COUNTER] - evaluations_before
-            if explicit_cost > stiff_trial and not stiff_available:
-                # Stiff: the caller compiles the Rosenbrock method and runs
-                # this case again with it available.
-                result_ints[STATUS] = RETRY_STIFF
-                return
-        elif j == 3 and explicit_cost > stiff_trial:
-            if counters[_EVALUATIONS_COUNTER] - evaluations_before >= explicit_cost:
+                                  signs, 0.0, atol, h_max, times, samples, 0, counters,
+                                  max_steps, violation)
+        if j == 1 and explicit_rate > stiff_trial:
+            if counters[_EVALUATIONS_COUNTER] - before >= explicit_rate:
                 advance = explicit
+        simulated += period
         if status != 0:
             result_ints[STATUS] = status
             result_floats[SIMULATED_TIME] = simulated

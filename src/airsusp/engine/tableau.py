@@ -1,8 +1,8 @@
 """The Runge-Kutta methods of the batch engine, as data.
 
-Dormand-Prince 5(4) (explicit) for non-stiff runs and Shampine's
-Rosenbrock 4(3) (linearly implicit, A-stable) for runs where the orifice
-makes the pressure equalisation stiff.
+Dormand-Prince 5(4) (explicit) for non-stiff runs and Radau IIA of order 5
+(implicit, L-stable, stiffly accurate) for runs where the orifice makes the
+pressure equalisation stiff.
 
 Dormand-Prince 5(4)
 -------------------
@@ -39,8 +39,8 @@ from fractions import Fraction as F
 
 import numpy as np
 
-__all__ = ["A", "B", "B_HAT", "C", "E", "ERROR_ORDER", "ORDER", "P", "ROS4_A", "ROS4_ALPHA",
-           "ROS4_B", "ROS4_C", "ROS4_D", "ROS4_E", "ROS4_GAMMA", "STAGES"]
+__all__ = ["A", "B", "B_HAT", "C", "E", "ERROR_ORDER", "ORDER", "P", "RADAU_C", "RADAU_E",
+           "RADAU_MU_COMPLEX", "RADAU_MU_REAL", "RADAU_P", "RADAU_T", "RADAU_TI", "STAGES"]
 
 #: Order of the propagated solution and of the error estimate [-].
 ORDER = 5
@@ -89,38 +89,47 @@ E = np.array([float(b - bh) for b, bh in zip(_B, _B_HAT, strict=True)])
 #: Dense-output coefficients: b_i(theta) = sum_m P[i, m] theta^(m+1) [-].
 P = np.array([[float(v) for v in row] for row in _P])
 
-# Rosenbrock 4(3), Shampine's coefficients ------------------------------------
+# Radau IIA of order 5 ----------------------------------------------------------
 #
-# The linearly implicit method in the transformed form of Hairer and Wanner
-# (1996, eq. IV.7.4'), for y' = f(t, y) with J = df/dy, f_t = df/dt:
-#
-#     (I / (h gamma) - J) u_i = f(t + alpha_i h, y + sum_j a_ij u_j)
-#                               + sum_j (c_ij / h) u_j + d_i h f_t
-#     y_new = y + sum_i b_i u_i,      error estimate  sum_i e_i u_i
-#
-# Four stages, three evaluations of f (stage 4 reuses the point of stage 3),
-# order 4 with an embedded order-3 solution; A-stable.
+# The three-stage collocation method at the Radau points c = ((4 - sqrt 6)/10,
+# (4 + sqrt 6)/10, 1): fully implicit, L-stable and stiffly accurate (the
+# last stage is the new point), of order 5 (stage order 3). The stage
+# increments Z_i = Y_i - y solve Z = h (A x I) F(Z) by a simplified Newton
+# iteration, decoupled by the eigenvalues of A^-1 (one real, MU_REAL, and a
+# complex pair, MU_COMPLEX) into one real and one complex linear system of
+# the state's size: W = TI Z, Z = T W. The error estimate is the embedded
+# formula ``(MU_REAL/h I - J)^-1 (f(t, y) + sum_i E_i Z_i / h)``, and the
+# collocation polynomial ``y + sum_k Q_k theta^(k+1)``, ``Q = Z^T P``, is
+# the dense output.
 #
 # References
-# [4] L. F. Shampine, "Implementation of Rosenbrock methods", ACM Trans.
-#     Math. Softw. 8 (1982) 93-113. DOI 10.1145/355993.355994
-# [5] E. Hairer, G. Wanner, Solving Ordinary Differential Equations II, 2nd
-#     ed., Springer (1996), section IV.7 (code ROS4, coefficient set 1).
-#     DOI 10.1007/978-3-642-05221-7
+# [4] E. Hairer, G. Wanner, Solving Ordinary Differential Equations II, 2nd
+#     ed., Springer (1996), section IV.8 (implementation of RADAU5: eqs.
+#     (8.15)-(8.20), transformation of the Newton system, error estimate,
+#     step-size prediction (8.25)). DOI 10.1007/978-3-642-05221-7
 
-#: gamma [-].
-ROS4_GAMMA = 0.5
-#: Stage nodes alpha_i [-].
-ROS4_ALPHA = np.array([0.0, 1.0, 3.0 / 5.0, 3.0 / 5.0])
-#: Stage couplings a_ij [-] (a_4j = a_3j).
-ROS4_A = np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [48.0 / 25.0, 6.0 / 25.0, 0.0],
-                   [48.0 / 25.0, 6.0 / 25.0, 0.0]])
-#: Couplings through the Jacobian c_ij [-].
-ROS4_C = np.array([[0.0, 0.0, 0.0], [-8.0, 0.0, 0.0], [372.0 / 25.0, 12.0 / 5.0, 0.0],
-                   [-112.0 / 125.0, -54.0 / 125.0, -2.0 / 5.0]])
-#: Time-derivative weights d_i = gamma_i [-].
-ROS4_D = np.array([0.5, -1.5, 605.0 / 250.0, 29.0 / 250.0])
-#: Weights of the fourth-order solution b_i [-].
-ROS4_B = np.array([19.0 / 9.0, 0.5, 25.0 / 108.0, 125.0 / 108.0])
-#: Error weights e_i (fourth- minus third-order solution) [-].
-ROS4_E = np.array([34.0 / 108.0, 7.0 / 36.0, 0.0, 125.0 / 108.0])
+_S6 = 6.0 ** 0.5
+#: Nodes c_i [-].
+RADAU_C = np.array([(4.0 - _S6) / 10.0, (4.0 + _S6) / 10.0, 1.0])
+#: Weights of the embedded error estimate E_i [-].
+RADAU_E = np.array([-13.0 - 7.0 * _S6, -13.0 + 7.0 * _S6, -1.0]) / 3.0
+#: Real eigenvalue of A^-1 [-].
+RADAU_MU_REAL = 3.0 + 3.0 ** (2.0 / 3.0) - 3.0 ** (1.0 / 3.0)
+#: Complex eigenvalue of A^-1 (the other one is its conjugate) [-].
+RADAU_MU_COMPLEX = complex(3.0 + 0.5 * (3.0 ** (1.0 / 3.0) - 3.0 ** (2.0 / 3.0)),
+                           -0.5 * (3.0 ** (5.0 / 6.0) + 3.0 ** (7.0 / 6.0)))
+#: Eigenvectors of A^-1 (real form): Z = T W [-].
+RADAU_T = np.array([
+    [0.09443876248897524, -0.14125529502095421, 0.03002919410514742],
+    [0.25021312296533332, 0.20412935229379994, -0.38294211275726192],
+    [1.0, 1.0, 0.0]])
+#: Inverse of RADAU_T: W = TI Z [-].
+RADAU_TI = np.array([
+    [4.17871859155190428, 0.32768282076106237, 0.52337644549944951],
+    [-4.17871859155190428, -0.32768282076106237, 0.47662355450055044],
+    [0.50287263494578682, -2.57192694985560522, 0.59603920482822492]])
+#: Collocation polynomial coefficients: Q = Z^T P [-].
+RADAU_P = np.array([
+    [13.0 / 3.0 + 7.0 * _S6 / 3.0, -23.0 / 3.0 - 22.0 * _S6 / 3.0, 10.0 / 3.0 + 5.0 * _S6],
+    [13.0 / 3.0 - 7.0 * _S6 / 3.0, -23.0 / 3.0 + 22.0 * _S6 / 3.0, 10.0 / 3.0 - 5.0 * _S6],
+    [1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0]])

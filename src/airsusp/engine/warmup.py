@@ -42,10 +42,10 @@ def compile_part(name: str) -> None:
     elif name == "integrators":
         from airsusp.engine import batch
         from airsusp.engine.batch_integrator import ADVANCE_SIGNATURE, advance
-        from airsusp.engine.batch_rosenbrock import advance_rosenbrock
+        from airsusp.engine.batch_radau import advance_radau
 
         advance.compile(ADVANCE_SIGNATURE)
-        advance_rosenbrock.compile(ADVANCE_SIGNATURE)
+        advance_radau.compile(ADVANCE_SIGNATURE)
         batch._compiled()
     else:
         raise ValueError(f"unknown part {name!r}; one of {', '.join(PARTS)}")
