@@ -303,3 +303,16 @@ def test_radau_cuts_the_cost_of_the_stiff_runs(stiff_runs):
     # the fixed valve at 0.5 Hz: 4585 against 34937 evaluations (measured)
     assert radau.evaluations[0] < explicit.evaluations[0] / 4
     assert np.all(radau.evaluations <= 1.05 * explicit.evaluations)
+
+
+def test_an_extrapolated_orbit_is_accepted_only_within_the_tolerance(paper):
+    # The inverted law with half the damping at 2.126 Hz contracts slowly
+    # (4 switches per period). Its extrapolated fixed point once closed on
+    # itself to 10 times the steady-state level and was accepted 2e-4 off in
+    # H; the closure must now be within level * (1 - contraction).
+    frequency = float(np.geomspace(0.5, 30.0, 100)[35])
+    case = Case(paper.replace(damping=2.5e3), Sine(frequency), "inverted")
+    batch = run_batch([case])[0]
+    reference = steady_state_reference(case)
+    assert batch.period_multiple == reference.period_multiple == 1
+    assert abs(batch.transmissibility[0] / reference.transmissibility[0] - 1.0) < 2e-5

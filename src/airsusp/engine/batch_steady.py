@@ -665,7 +665,8 @@ def _extrapolate(boundaries, last, q, scale, out):
     ``gamma`` (summing to 1) minimise ``|sum gamma_i u_i|`` (scaled), and
     ``out = sum gamma_i x_{i+1}``: exact for a linear map whose transient
     lives in q modes (Sidi, Ford, Smith 1986). Returns the scaled residual
-    ``|sum gamma_i u_i|`` and the size of the last difference.
+    ``|sum gamma_i u_i|``, the size of the last difference and its ratio to
+    the one before (the run's contraction per period).
     """
     n = boundaries.shape[1]
     first = last - q - 1
@@ -694,7 +695,9 @@ def _extrapolate(boundaries, last, q, scale, out):
             value += gamma[i] * boundaries[first + i + 1, c]
         out[c] = value
         residual = max(residual, abs(acc))
-    return residual, _max_abs(u[q])
+    last = _max_abs(u[q])
+    previous = _max_abs(u[q - 1])
+    return residual, last, last / previous if previous > 0.0 else np.inf
 
 
 @njit(cache=True, no_cpython_wrapper=True)
@@ -713,7 +716,7 @@ def _record_result(result_ints, result_floats, final_state, state, multiple, met
 
 @njit(cache=True, no_cpython_wrapper=True)
 def _orbit(problem, switching, advance, x_star, signs, k, t_start, period, spp, atol, h_max,
-           h, scale, accept, window, counters, violation, max_steps, end_state):
+           h, scale, accept, closure, window, counters, violation, max_steps, end_state):
     """Integrate k periods from the shooting solution, sampled into ``window``.
 
     Returns (multiple, switches, status): the smallest divisor d of k after
@@ -739,7 +742,7 @@ def _orbit(problem, switching, advance, x_star, signs, k, t_start, period, spp, 
     if status != 0:
         return 0, 0, status
     switches = counters[SWITCHES] - before
-    if _scaled_distance(end_state, x_star, scale) > 10.0 * accept:
+    if _scaled_distance(end_state, x_star, scale) > closure:
         return 0, switches, 0
     if trial_signs[0] != signs[0] or trial_signs[1] != signs[1]:
         return 0, switches, 0
@@ -1079,8 +1082,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                 got, switches, status = _orbit(problem, switching, advance, pending_x,
                                                pending_signs, pending_k,
                                                pending_j * period, period, spp, pending_atol,
-                                               h_max, pending_h, pending_scale, level, window,
-                                               counters,
+                                               h_max, pending_h, pending_scale, level,
+                                               10.0 * level, window, counters,
                                                violation, max_steps, end_state)
                 simulated += pending_k * period
                 if status != 0:
@@ -1115,12 +1118,15 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
         extrapolate_modes = n - (1 if invariant_kind == INVARIANT_TOTAL_MASS else 2)
         if (shooting and not pending and j >= next_extrapolation
                 and j - extrapolate_modes - 1 >= 0):
-            residual, last_step = _extrapolate(boundaries, j, extrapolate_modes, scale, x_star)
-            if residual <= level and last_step <= EXTRAPOLATE_STEP:
+            residual, last_step, rate = _extrapolate(boundaries, j, extrapolate_modes, scale,
+                                                     x_star)
+            if residual <= level and last_step <= EXTRAPOLATE_STEP and rate < 1.0:
+                # x* is within |F(x*) - x*| / (1 - rate) of the fixed point,
+                # rate the run's own contraction: accept within the level.
                 got, switches, status = _orbit(problem, switching, advance, x_star, signs, ONE,
                                                j * period, period, spp, atol, h_max, h, scale,
-                                               level, window, counters, violation, max_steps,
-                                               end_state)
+                                               level, level * (1.0 - rate), window, counters,
+                                               violation, max_steps, end_state)
                 simulated += period
                 if status != 0:
                     result_ints[STATUS] = status
