@@ -16,7 +16,9 @@ against Dormand-Prince's 1200).
 Each step solves the collocation equations by a simplified Newton
 iteration (Hairer and Wanner 1996, IV.8): the Jacobian ``df/dy`` by forward
 differences of the model's own right-hand side (n evaluations), kept from
-step to step while Newton converges fast; one real and one complex LU
+step to step while Newton converges fast; the LU factorisations of one real
+system of the state's size and of the complex one (in its real form, of
+twice the size)
 factorisation of the state's size per step; three evaluations per Newton
 iteration, started from the previous step's collocation polynomial. The
 collocation polynomial is also the dense output, for the output samples and
@@ -76,7 +78,7 @@ _DIVERGED = 1
 
 @njit(cache=True)
 def _lu_factor(a, pivots):
-    """LU factorisation with partial pivoting in place (real or complex); False if singular."""
+    """LU factorisation with partial pivoting in place; False if singular."""
     n = a.shape[0]
     for k in range(n):
         p = k
@@ -138,18 +140,31 @@ def _jacobian(problem, t, y, f0, mode, atol, jac, probe, fprobe):
 
 
 @njit(cache=True)
-def _factorise(jac, h, lu_real, pivots_real, lu_complex, pivots_complex):
-    """LU of (MU_REAL/h I - J) and (MU_COMPLEX/h I - J); False if singular."""
+def _factorise(jac, h, lu_real, pivots_real, lu_pair, pivots_pair):
+    """LU of (MU_REAL/h I - J) and of (MU_COMPLEX/h I - J); False if singular.
+
+    The complex matrix ``A + i c I`` (``A = Re(MU_COMPLEX)/h I - J``,
+    ``c = Im(MU_COMPLEX)/h``) is factorised in its real form
+    ``[[A, -c I], [c I, A]]`` (unknowns: real parts, then imaginary parts).
+    """
     n = jac.shape[0]
+    real_part = _MU_COMPLEX.real / h
+    imaginary_part = _MU_COMPLEX.imag / h
     for i in range(n):
         for j in range(n):
             lu_real[i, j] = -jac[i, j]
-            lu_complex[i, j] = -jac[i, j]
+            lu_pair[i, j] = -jac[i, j]
+            lu_pair[n + i, n + j] = -jac[i, j]
+            lu_pair[i, n + j] = 0.0
+            lu_pair[n + i, j] = 0.0
         lu_real[i, i] += _MU_REAL / h
-        lu_complex[i, i] += _MU_COMPLEX / h
+        lu_pair[i, i] += real_part
+        lu_pair[n + i, n + i] += real_part
+        lu_pair[i, n + i] = -imaginary_part
+        lu_pair[n + i, i] = imaginary_part
     if not _lu_factor(lu_real, pivots_real):
         return False
-    return _lu_factor(lu_complex, pivots_complex)
+    return _lu_factor(lu_pair, pivots_pair)
 
 
 @njit(cache=True)
@@ -164,8 +179,8 @@ def _scaled_rms(v, weights):
 
 
 @njit(cache=True, no_cpython_wrapper=True)
-def _newton(problem, t, y, h, Z, W, F, dW, weights, lu_real, pivots_real, lu_complex,
-            pivots_complex, mode, eta, stage, rhs_real, rhs_complex, counters):
+def _newton(problem, t, y, h, Z, W, F, dW, weights, lu_real, pivots_real, lu_pair,
+            pivots_pair, mode, eta, stage, rhs_real, rhs_pair, counters):
     """Simplified Newton iteration on the collocation equations from the guess Z.
 
     Returns (outcome, iterations, contraction rate, eta for the next step,
@@ -174,7 +189,8 @@ def _newton(problem, t, y, h, Z, W, F, dW, weights, lu_real, pivots_real, lu_com
     """
     n = y.shape[0]
     m_real = _MU_REAL / h
-    m_complex = _MU_COMPLEX / h
+    alpha = _MU_COMPLEX.real / h
+    beta = -_MU_COMPLEX.imag / h
     for r in range(3):
         for i in range(n):
             W[r, i] = _TI[r, 0] * Z[0, i] + _TI[r, 1] * Z[1, i] + _TI[r, 2] * Z[2, i]
@@ -192,16 +208,17 @@ def _newton(problem, t, y, h, Z, W, F, dW, weights, lu_real, pivots_real, lu_com
         for i in range(n):
             rhs_real[i] = (_TI[0, 0] * F[0, i] + _TI[0, 1] * F[1, i] + _TI[0, 2] * F[2, i]
                            - m_real * W[0, i])
-            rhs_complex[i] = (complex(_TI[1, 0], _TI[2, 0]) * F[0, i]
-                              + complex(_TI[1, 1], _TI[2, 1]) * F[1, i]
-                              + complex(_TI[1, 2], _TI[2, 2]) * F[2, i]
-                              - m_complex * complex(W[1, i], W[2, i]))
+            # (TI_1 + i TI_2) F - (MU_COMPLEX/h) (W_1 + i W_2), real and imaginary parts
+            rhs_pair[i] = (_TI[1, 0] * F[0, i] + _TI[1, 1] * F[1, i] + _TI[1, 2] * F[2, i]
+                           - alpha * W[1, i] - beta * W[2, i])
+            rhs_pair[n + i] = (_TI[2, 0] * F[0, i] + _TI[2, 1] * F[1, i] + _TI[2, 2] * F[2, i]
+                               - alpha * W[2, i] + beta * W[1, i])
         _lu_solve(lu_real, pivots_real, rhs_real)
-        _lu_solve(lu_complex, pivots_complex, rhs_complex)
+        _lu_solve(lu_pair, pivots_pair, rhs_pair)
         for i in range(n):
             dW[0, i] = rhs_real[i]
-            dW[1, i] = rhs_complex[i].real
-            dW[2, i] = rhs_complex[i].imag
+            dW[1, i] = rhs_pair[i]
+            dW[2, i] = rhs_pair[n + i]
         size = _scaled_rms(dW, weights)
         if not math.isfinite(size):
             return _DIVERGED, k + 1, rate, eta, 0
@@ -286,11 +303,11 @@ def advance_radau(problem, switching, fresh, t, t_end, y, K, work, h, signs, rto
     error = np.empty((1, n))
     jac = np.empty((n, n))
     lu_real = np.empty((n, n))
-    lu_complex = np.empty((n, n), np.complex128)
+    lu_pair = np.empty((2 * n, 2 * n))
     pivots_real = np.empty(n, np.int64)
-    pivots_complex = np.empty(n, np.int64)
+    pivots_pair = np.empty(2 * n, np.int64)
     rhs_real = np.empty(n)
-    rhs_complex = np.empty(n, np.complex128)
+    rhs_pair = np.empty(2 * n)
     mode = mode_of(signs) if switching else 0
     next_sample, status = begin(problem, fresh, t, y, f0, mode, sample_times, samples,
                                 next_sample, counters, violation)
@@ -321,7 +338,7 @@ def advance_radau(problem, switching, fresh, t, t_end, y, K, work, h, signs, rto
                 return t, h, next_sample, status
             need_jacobian = False
             current_jacobian = True
-        if not _factorise(jac, h_try, lu_real, pivots_real, lu_complex, pivots_complex):
+        if not _factorise(jac, h_try, lu_real, pivots_real, lu_pair, pivots_pair):
             h = 0.5 * h_try
             counters[REJECTED] += 1
             continue
@@ -329,8 +346,8 @@ def advance_radau(problem, switching, fresh, t, t_end, y, K, work, h, signs, rto
             weights[i] = atol[i] + rtol * abs(y[i])
         _guess(y_old, D, h_previous, t_old, t, h_try, y, Z)
         outcome, iterations, rate, eta, status = _newton(
-            problem, t, y, h_try, Z, W, F, dW, weights, lu_real, pivots_real, lu_complex,
-            pivots_complex, mode, eta, stage, rhs_real, rhs_complex, counters)
+            problem, t, y, h_try, Z, W, F, dW, weights, lu_real, pivots_real, lu_pair,
+            pivots_pair, mode, eta, stage, rhs_real, rhs_pair, counters)
         if outcome != _CONVERGED:
             counters[REJECTED] += 1
             if status == 0 and not current_jacobian:
@@ -396,12 +413,12 @@ def advance_radau(problem, switching, fresh, t, t_end, y, K, work, h, signs, rto
             # The state at the switch from a step of exactly that length.
             h_switch = t_switch - t
             polynomial_point(y, D, theta_switch, y_new)
-            if h_switch > 0.0 and _factorise(jac, h_switch, lu_real, pivots_real, lu_complex,
-                                              pivots_complex):
+            if h_switch > 0.0 and _factorise(jac, h_switch, lu_real, pivots_real, lu_pair,
+                                              pivots_pair):
                 _guess(y, D, h_try, t, t, h_switch, y, Z)
                 outcome, _, _, _, status = _newton(
                     problem, t, y, h_switch, Z, W, F, dW, weights, lu_real, pivots_real,
-                    lu_complex, pivots_complex, mode, eta, stage, rhs_real, rhs_complex,
+                    lu_pair, pivots_pair, mode, eta, stage, rhs_real, rhs_pair,
                     counters)
                 if outcome == _CONVERGED:
                     for i in range(n):
