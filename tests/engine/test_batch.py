@@ -316,3 +316,20 @@ def test_an_extrapolated_orbit_is_accepted_only_within_the_tolerance(paper):
     reference = steady_state_reference(case)
     assert batch.period_multiple == reference.period_multiple == 1
     assert abs(batch.transmissibility[0] / reference.transmissibility[0] - 1.0) < 2e-5
+
+
+def test_a_long_multisine_period_settles_instead_of_drowning_in_noise(paper):
+    # The paper's ten-line multisine: a 10 s period holding 300 cycles of its
+    # 30 Hz line. At the single-sine local tolerance the period map's noise
+    # (boundary differences 3-8e-5) stayed above the steady-state level
+    # (1e-5): the run never settled and took 23 periods of Newton shooting.
+    # The local tolerance scaled by 1/sqrt(cycles) settles it in 4.
+    case = Case(paper, Multisine())
+    run = solve_batch([case])
+    state = run.states[0]
+    assert run.method[0] == batch_steady.SETTLED
+    assert state.simulated_time <= 6 * case.excitation.period
+    reference = steady_state_reference(case)
+    assert reference.period_multiple == state.period_multiple == 1
+    # measured 3.3e-7
+    assert np.all(np.abs(state.transmissibility / reference.transmissibility - 1.0) < 1e-5)

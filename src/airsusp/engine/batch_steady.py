@@ -945,13 +945,20 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     max_periods = int(min(settings[MAX_PERIODS],
                           max(math.ceil(max_time / period),
                               4 * max(max_multiple, min_window) + 1)))
-    atol = np.empty(n)
-    for c in range(n):
-        atol[c] = integrator_tol * error_scale[c]
     highest = 0.0
     for q in range(lines.shape[0]):
         highest = max(highest, lines[q])
     h_max = 0.125 / highest
+    # A period holding many cycles of the highest line (a multisine) takes
+    # as many times more steps, and the noise of its period map grows with
+    # them, about as their square root (measured: boundary differences of
+    # 3-8e-5 for 300 cycles at the single-sine tolerance, against the level
+    # of 1e-5): the local tolerance shrinks by that root, the level stays.
+    cycles = max(1.0, highest * period)
+    local_tol = integrator_tol / math.sqrt(cycles)
+    atol = np.empty(n)
+    for c in range(n):
+        atol[c] = local_tol * error_scale[c]
     for q in range(RESULT_INTS):
         result_ints[q] = 0
     for q in range(RESULT_FLOATS):
@@ -1045,13 +1052,13 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                   no_times, no_samples, 0, counters, max_steps, violation)
             counters[SWITCHES] = switches_before
             explicit_rate = (counters[_EVALUATIONS_COUNTER] - evaluations_before) / PROBE_FRACTION
-            if explicit_rate > stiff_trial:
+            if explicit_rate > stiff_trial * cycles:
                 advance = stiff
         before = counters[_EVALUATIONS_COUNTER]
         _, h, _, status = advance(problem, switching, j <= 3, t0, j * period, y, K, work[:4], h,
                                   signs, 0.0, atol, h_max, times, samples, 0, counters,
                                   max_steps, violation)
-        if j == 1 and explicit_rate > stiff_trial:
+        if j == 1 and explicit_rate > stiff_trial * cycles:
             if counters[_EVALUATIONS_COUNTER] - before >= explicit_rate:
                 advance = explicit
         simulated += period
@@ -1065,7 +1072,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
         ring_switches[slot] = counters[SWITCHES] - switches_before
         done = j
         _record_period(ring, slot, spp, y, ring_low, ring_high, min(j, max_multiple),
-                       reference_scale, error_scale, integrator_tol, scale, atol)
+                       reference_scale, error_scale, local_tol, scale, atol)
         if j < min_periods:
             continue
         # Is the run closing in on a candidate orbit?
