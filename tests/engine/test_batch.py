@@ -333,3 +333,14 @@ def test_a_long_multisine_period_settles_instead_of_drowning_in_noise(paper):
     assert reference.period_multiple == state.period_multiple == 1
     # measured 3.3e-7
     assert np.all(np.abs(state.transmissibility / reference.transmissibility - 1.0) < 1e-5)
+
+
+def test_progress_counts_every_run_once_and_does_not_change_results(paper):
+    cases = [Case(paper, Sine(f), law) for f in (0.7, 2.0, 9.0) for law in ("fixed", "direct")]
+    calls = []
+    with_progress = solve_batch(cases, progress=calls.append)
+    without = solve_batch(cases)
+    assert sum(calls) == len(cases) and all(c > 0 for c in calls)
+    for a, b in zip(with_progress.states, without.states, strict=True):
+        assert np.array_equal(a.response, b.response)
+    assert np.array_equal(with_progress.evaluations, without.evaluations)

@@ -29,7 +29,7 @@ every caller.
 
 from __future__ import annotations
 
-import math
+import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 
@@ -392,9 +392,42 @@ def _compiled() -> tuple:
         kernel_signature = types.void(types.int64[::1], types.FunctionType(solve_signature),
                                       ADVANCE_TYPE, ADVANCE_TYPE, S.STEADY_STATE_TYPE,
                                       *arrays)
-        kernel = njit(kernel_signature, parallel=True, cache=True)(_kernel)
+        kernel = njit(kernel_signature, parallel=True, cache=True, nogil=True)(_kernel)
         _COMPILED.extend([solve, kernel])
     return _COMPILED[0], _COMPILED[1]
+
+
+def _run_with_progress(run_kernel: Callable[[], None], result_ints: np.ndarray,
+                       progress: Callable[[int], None]) -> None:
+    """Run the kernel (it releases the GIL) in a thread; report runs as they finish.
+
+    A run has finished when it has recorded its evaluations or a status.
+    One kernel call for the whole batch: blocks of runs, one call each, left
+    a thread idle at the end of every block (measured: ``reproduce``'s 2582
+    runs in 6.0 s in 20 blocks, 3.8-4.2 s in one call).
+    """
+    failure: list[BaseException] = []
+
+    def work() -> None:
+        try:
+            run_kernel()
+        except BaseException as exc:  # re-raised in the calling thread
+            failure.append(exc)
+
+    worker = threading.Thread(target=work, name="airsusp-batch", daemon=True)
+    worker.start()
+    reported = 0
+    while worker.is_alive():
+        worker.join(0.1)
+        finished = int(np.count_nonzero((result_ints[:, S.EVALUATIONS] != 0)
+                                        | (result_ints[:, S.STATUS] != 0)))
+        if finished > reported:
+            progress(finished - reported)
+            reported = finished
+    if failure:
+        raise failure[0]
+    if reported < result_ints.shape[0]:
+        progress(result_ints.shape[0] - reported)
 
 
 def solve_batch(cases: Sequence[Case], options: SteadyOptions | None = None,
@@ -409,7 +442,8 @@ def solve_batch(cases: Sequence[Case], options: SteadyOptions | None = None,
         Steady-state options; engine options take their defaults unless a
         :class:`BatchOptions` is given.
     progress : callable, optional
-        Called with the number of runs finished after each block.
+        Called with the number of runs finished since its last call, about
+        every 0.1 s while the batch runs (the kernel then runs in a thread).
 
     Returns
     -------
@@ -433,17 +467,21 @@ def solve_batch(cases: Sequence[Case], options: SteadyOptions | None = None,
     violation = np.zeros((count, _MAX_STATES + 1))
     settings = batch_options.settings()
     order = np.arange(count, dtype=np.int64)
-    block = count if progress is None else max(4 * numba.get_num_threads(),
-                                                math.ceil(count / 20))
     solve, kernel = _compiled()
     arrays = (*(getattr(packed, f.name) for f in fields(_Packed)), settings, response,
               forcing, final_state, result_floats, result_ints, violation)
-    with numba.parallel_chunksize(1):
-        for start in range(0, count, block):
-            indices = order[start:start + block]
-            kernel(indices, solve, advance, advance_radau, S.steady_state_case, *arrays)
-            if progress is not None:
-                progress(int(indices.size))
+    threads = numba.get_num_threads()
+
+    def run_kernel() -> None:
+        # numba's thread count and chunk size are per calling thread.
+        numba.set_num_threads(threads)
+        with numba.parallel_chunksize(1):
+            kernel(order, solve, advance, advance_radau, S.steady_state_case, *arrays)
+
+    if progress is None:
+        run_kernel()
+    else:
+        _run_with_progress(run_kernel, result_ints, progress)
     states = []
     for i, case in enumerate(cases):
         n = _state_count(case)
@@ -519,7 +557,8 @@ def run_batch(cases: Sequence[Case], options: SteadyOptions | None = None,
     options : SteadyOptions or BatchOptions, optional
         Steady-state options.
     progress : callable, optional
-        Called with the number of runs finished after each block.
+        Called with the number of runs finished since its last call, about
+        every 0.1 s while the batch runs (the kernel then runs in a thread).
 
     Returns
     -------
