@@ -6,6 +6,7 @@ Usage::
     python bench/engine.py --cold     # compile_s measured in a subprocess with an
                                       # empty numba cache (the first compile)
     python bench/engine.py --threads 1
+    python bench/engine.py --ablation # also Dormand-Prince alone, same process
 
 Prints one JSON object on stdout (progress on stderr)::
 
@@ -114,11 +115,14 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=None, help="numba threads")
     parser.add_argument("--no-reference", action="store_true",
                         help="skip the reference subset")
+    parser.add_argument("--ablation", action="store_true",
+                        help="also run the workload with Dormand-Prince alone (no Radau "
+                             "IIA) and print its wall time and the ratio")
     args = parser.parse_args()
 
     import numba
 
-    from airsusp.engine.batch import run_batch
+    from airsusp.engine.batch import BatchOptions, run_batch
     from airsusp.engine.reference import steady_state_reference
 
     if args.threads:
@@ -170,6 +174,14 @@ def main() -> None:
         "max_rel_diff_vs_reference": float(f"{worst:.3g}"),
         "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1),
     }
+    if args.ablation:
+        # The same workload, same process, with the stiff method never chosen.
+        start = time.perf_counter()
+        run_batch(cases, BatchOptions(stiff_trial=10**9))
+        explicit_s = time.perf_counter() - start
+        _log(f"Dormand-Prince alone {explicit_s:.2f} s")
+        result["explicit_only_wall_s"] = round(explicit_s, 4)
+        result["explicit_only_over_wall"] = round(explicit_s / wall_s, 3)
     sys.stdout.write(json.dumps(result) + "\n")
 
 

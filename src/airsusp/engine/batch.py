@@ -103,7 +103,7 @@ class BatchOptions(SteadyOptions):
     fd_step: float = 1e-3
     max_steps: int = 5_000_000
     noise_factor: float = 100.0
-    stiff_trial: int = 2000
+    stiff_trial: int = 3000
 
     def __post_init__(self) -> None:
         super().__post_init__()
