@@ -91,7 +91,8 @@ class BatchOptions(SteadyOptions):
     stiff_trial : int
         When Dormand-Prince, tried on the first eighth of the first input
         period, needs more right-hand-side evaluations than this per period
-        (the orifice makes the run stiff), the first period is integrated
+        and per cycle of the highest line (the orifice makes the run stiff;
+        a sine has one cycle per period), the first period is integrated
         with Radau IIA instead, and the cheaper of the two per unit time
         integrates the rest of the run [-].
     """

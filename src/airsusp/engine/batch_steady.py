@@ -888,7 +888,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
         :func:`~airsusp.engine.batch_radau.advance_radau` (Radau IIA), called
         through pointers (``ADVANCE_TYPE``). Dormand-Prince is tried on the
         first eighth of period 1; when its cost per period exceeds
-        ``stiff_trial`` evaluations, Radau IIA integrates period 1, and the
+        ``stiff_trial`` evaluations per cycle of the highest line (per period
+        for a sine), Radau IIA integrates period 1, and the
         one that needed fewer right-hand-side evaluations per unit time
         integrates the rest of the run.
     y0 : ndarray
