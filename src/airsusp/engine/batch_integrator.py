@@ -524,21 +524,25 @@ def pi_step(err, previous_error, h_try, alpha, beta, safety, min_factor, max_fac
 
 
 @njit(cache=True)
-def trial_step(h, h_max, t, t_end):
-    """The step to try from t [s] towards t_end: (capped h, h_try, last).
+def trial_step(h, h_max, t, t_end, steps, max_steps, y, violation):
+    """The step to try from t [s] towards t_end: (capped h, h_try, last, status).
 
     The proposal h is capped by h_max; a step that would pass t_end (or
     stop within rounding of it) ends exactly there (``last``); one that
     would leave less than itself halves the remainder instead of leaving a
-    sliver.
+    sliver. After ``max_steps`` attempts of this call the status is
+    STATUS_MAX_STEPS (the state recorded in ``violation``), else 0.
     """
+    if steps >= max_steps:
+        record_violation(violation, t, y)
+        return h, 0.0, False, STATUS_MAX_STEPS
     h = min(h, h_max)
     remaining = t_end - t
     if h >= remaining * (1.0 - 1e-12):
-        return h, remaining, True
+        return h, remaining, True, 0
     if h > 0.5 * remaining:
-        return h, 0.5 * remaining, False
-    return h, h, False
+        return h, 0.5 * remaining, False, 0
+    return h, h, False, 0
 
 
 @njit(cache=True)
@@ -635,11 +639,10 @@ def advance(problem, switching, fresh, t, t_end, y, K, work, h, signs, rtol, ato
     n_samples = sample_times.shape[0]
     steps = 0
     while t < t_end:
-        if steps >= max_steps:
-            record_violation(violation, t, y)
-            return t, h, next_sample, STATUS_MAX_STEPS
+        h, h_try, last, status = trial_step(h, h_max, t, t_end, steps, max_steps, y, violation)
+        if status != 0:
+            return t, h, next_sample, status
         steps += 1
-        h, h_try, last = trial_step(h, h_max, t, t_end)
         status = _step(problem, t, h_try, y, K, y_new, stage, mode)
         counters[EVALUATIONS] += 6
         if status != 0:

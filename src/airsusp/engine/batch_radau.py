@@ -56,7 +56,7 @@ from airsusp.engine.tableau import RADAU_MU_REAL as _MU_REAL
 from airsusp.engine.tableau import RADAU_P as _P
 from airsusp.engine.tableau import RADAU_T as _T
 from airsusp.engine.tableau import RADAU_TI as _TI
-from airsusp.errors import STATUS_MAX_STEPS, STATUS_NONFINITE
+from airsusp.errors import STATUS_NONFINITE
 
 __all__ = ["advance_radau"]
 
@@ -325,11 +325,10 @@ def advance_radau(problem, switching, fresh, t, t_end, y, K, work, h, signs, rto
     rejected = False
     steps = 0
     while t < t_end:
-        if steps >= max_steps:
-            record_violation(violation, t, y)
-            return t, h, next_sample, STATUS_MAX_STEPS
+        h, h_try, last, status = trial_step(h, h_max, t, t_end, steps, max_steps, y, violation)
+        if status != 0:
+            return t, h, next_sample, status
         steps += 1
-        h, h_try, last = trial_step(h, h_max, t, t_end)
         if need_jacobian:
             status = _jacobian(problem, t, y, f0, mode, atol, jac, probe, fprobe)
             counters[EVALUATIONS] += n
