@@ -1,4 +1,4 @@
-"""Parameter sets: presets, TOML files, overrides, validation (MODEL.md section 8)."""
+"""Parameter sets: presets, TOML files, overrides, validation (docs/model.md section 8)."""
 
 import dataclasses
 

@@ -1,4 +1,4 @@
-"""Semi-active valve laws (MODEL.md section 7, paper "Control strategy").
+"""Semi-active valve laws (docs/model.md section 7, paper "Control strategy").
 
 Contract of a valve law, numbered:
 
@@ -163,7 +163,7 @@ def switching_factors(law: int, body_velocity: float, lower_velocity: float,
                       body_acceleration: float, hybrid_weight: float):
     """The two factors whose product is the law's switching function [m/s or m/s^2], [m/s].
 
-    MODEL.md section 7 and docs/valve-laws.md::
+    docs/model.md section 7 and docs/valve-laws.md::
 
         direct, inverted, skyhook(-continuous):  f1 = z'                        f2 = z' - z_l'
         groundhook(-continuous):                 f1 = -z_l'                     f2 = z' - z_l'
@@ -215,7 +215,7 @@ def switching_function(law: int, body_velocity: float, lower_velocity: float,
                        body_acceleration: float, hybrid_weight: float) -> float:
     """Switching function s of the law: the product of :func:`switching_factors`.
 
-    MODEL.md section 7: ``s = z' (z' - z_l')`` for the paper's laws; the
+    docs/model.md section 7: ``s = z' (z' - z_l')`` for the paper's laws; the
     valve is "on" (mode 1) where s > 0.
 
     Parameters
@@ -332,7 +332,7 @@ def opening_fraction(law: int, mode: int, f1: float, f2: float) -> float:
 @njit(cache=True)
 def commanded_diameter(law: int, mode: int, f1: float, f2: float, valve_diameter: float,
                        d_min: float, d_max: float) -> float:
-    """Valve diameter a law commands [m] (MODEL.md section 7).
+    """Valve diameter a law commands [m] (docs/model.md section 7).
 
     ``fixed``: ``valve_diameter``; every other law:
     ``d = d_min + u (d_max - d_min)`` with u from :func:`opening_fraction`

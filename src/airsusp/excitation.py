@@ -1,4 +1,4 @@
-"""Base and road inputs (MODEL.md section 5).
+"""Base and road inputs (docs/model.md section 5).
 
 Contract of an excitation (what the engines need), numbered:
 
@@ -44,7 +44,7 @@ def excitation_input(kind: int, time: float, first: np.ndarray, second: np.ndarr
                      third: np.ndarray):
     """Input displacement [m] and velocity [m/s] at ``time`` [s].
 
-    Harmonic (MODEL.md section 5)::
+    Harmonic (docs/model.md section 5)::
 
         z0  = sum_i a_i sin(2 pi f_i t + phi_i)
         z0' = sum_i a_i 2 pi f_i cos(2 pi f_i t + phi_i)
@@ -144,7 +144,7 @@ def multisine_frequencies(f_min: float = 0.5, f_max: float = 30.0, count: int = 
     """Log-spaced frequencies rounded onto a grid of ``resolution`` [Hz].
 
     Rounding onto a common grid makes one window of ``1/resolution`` seconds
-    hold whole periods of every line (MODEL.md section 5). Lines that round
+    hold whole periods of every line (docs/model.md section 5). Lines that round
     onto the same grid point are pushed one grid step apart.
 
     Parameters
@@ -177,7 +177,7 @@ def multisine_frequencies(f_min: float = 0.5, f_max: float = 30.0, count: int = 
 
 @dataclass(frozen=True)
 class Multisine:
-    """The paper's poly-harmonic base motion (MODEL.md section 5).
+    """The paper's poly-harmonic base motion (docs/model.md section 5).
 
     ``z0 = sum_i amplitude sin(2 pi f_i t + phi_i)`` with ten lines log-spaced
     from 0.5 to 30 Hz, rounded onto a ``resolution`` grid so that one window

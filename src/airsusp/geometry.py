@@ -1,6 +1,6 @@
 """Air-spring geometry components: affine laws and manufacturer tables.
 
-MODEL.md section 3. Each geometry gives the volume ``V_sp(h)`` [m^3] and the
+docs/model.md section 3. Each geometry gives the volume ``V_sp(h)`` [m^3] and the
 effective area ``A_eff(h)`` [m^2] as functions of the air-spring height h [m];
 both evaluate through :func:`airsusp.physics.interpolate_geometry`.
 """

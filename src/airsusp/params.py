@@ -1,4 +1,4 @@
-"""Immutable, validated parameter sets with provenance (MODEL.md section 8).
+"""Immutable, validated parameter sets with provenance (docs/model.md section 8).
 
 One flat, frozen record holds every scalar a user can set, under exactly the
 names the CLI and the TOML files use (``mass``, ``spring_stiffness`` ...);
@@ -84,7 +84,7 @@ def _number(name: str, value: Any) -> float:
 class Parameters:
     """A complete, validated parameter set of the quarter-vehicle model, SI units.
 
-    Defaults are the ``paper-default`` set (MODEL.md section 8).
+    Defaults are the ``paper-default`` set (docs/model.md section 8).
 
     Attributes
     ----------
@@ -111,7 +111,7 @@ class Parameters:
     design_height : float
         Air-spring height at equilibrium h_e [m]; V_sp(h_e) > 0, A_eff(h_e) > 0.
     force_law : str
-        ``"paper"`` (Eq. (1)) or ``"gauge"`` (MODEL.md section 1).
+        ``"paper"`` (Eq. (1)) or ``"gauge"`` (docs/model.md section 1).
     orifice_eps : float
         Regularisation threshold of the orifice law [-], 0 < eps <= 0.1.
     unsprung_mass : float
@@ -221,7 +221,7 @@ class Parameters:
     # Derived equilibrium quantities -------------------------------------------------
     @property
     def equilibrium_volume(self) -> float:
-        """V_sp(h_e) [m^3] (MODEL.md section 3: the functions, not Table 1's 0.011)."""
+        """V_sp(h_e) [m^3] (docs/model.md section 3: the functions, not Table 1's 0.011)."""
         return self.geometry.evaluate(self.design_height)[0]
 
     @property
@@ -231,7 +231,7 @@ class Parameters:
 
     @property
     def equilibrium_area(self) -> float:
-        """A_eff(h_e) [m^2] (MODEL.md section 3: the function, not Table 1's 0.0485)."""
+        """A_eff(h_e) [m^2] (docs/model.md section 3: the function, not Table 1's 0.0485)."""
         return self.geometry.evaluate(self.design_height)[2]
 
     def replace(self, **changes: Any) -> Parameters:

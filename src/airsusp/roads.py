@@ -1,4 +1,4 @@
-"""Road inputs: ISO 8608 random profiles, bumps and steps (MODEL.md section 5).
+"""Road inputs: ISO 8608 random profiles, bumps and steps (docs/model.md section 5).
 
 Every generator returns an :class:`airsusp.excitation.Sampled` input (times,
 displacement, velocity) that :func:`airsusp.simulate` integrates directly: the

@@ -1,4 +1,4 @@
-"""frequency_response: labelled results, stepped sine and multisine (MODEL.md sections 5, 6)."""
+"""frequency_response: labelled results, stepped sine and multisine (docs/model.md 5, 6)."""
 
 import json
 

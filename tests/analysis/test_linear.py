@@ -1,6 +1,6 @@
 """Linearised model (analysis/linear.py) against independent truth.
 
-Truths used: MODEL.md section 9 closed forms of the two limits; a state-space
+Truths used: docs/model.md section 9 closed forms of the two limits; a state-space
 model of the linearised Eqs. (14), (19), (1) assembled here independently of
 the closed-form Zener stiffness; the nonlinear reference engine at small and
 at the paper's amplitude; direct quadrature of the first harmonic; brute-force
@@ -33,7 +33,7 @@ from airsusp.physics.orifice import orifice_flow_magnitude
 
 
 def _closed_form_limits(p):
-    """MODEL.md section 9: n P_e A_e (dV/dh) / V_e, and the same with V_e + V_r."""
+    """docs/model.md section 9: n P_e A_e (dV/dh) / V_e, and the same with V_e + V_r."""
     factor = p.polytropic_index * p.pressure * p.equilibrium_area * p.equilibrium_volume_slope
     return factor / p.equilibrium_volume, factor / (p.equilibrium_volume + p.reservoir_volume)
 
@@ -64,7 +64,7 @@ def test_limits_match_model_md_section_9(paper):
 def test_gauge_law_adds_area_stiffness(paper):
     gauge = paper.replace(force_law="gauge")
     closed, opened = _closed_form_limits(gauge)
-    # (P_e - P_atm) * (-dA/dh), dA/dh = -0.05 m (MODEL.md section 3).
+    # (P_e - P_atm) * (-dA/dh), dA/dh = -0.05 m (docs/model.md section 3).
     extra = (gauge.pressure - ATMOSPHERIC_PRESSURE) * 0.05
     spring = linearise_air_spring(gauge)
     assert spring.area_stiffness == pytest.approx(extra, rel=1e-9)
@@ -154,7 +154,7 @@ def test_describing_function_tracks_nonlinear_at_paper_amplitude(paper):
 
 
 def test_small_signal_conductance_is_the_laminar_slope(paper):
-    # Independent: the blend q = q_e ((2 - b) s + ...) of MODEL.md section 4 has
+    # Independent: the blend q = q_e ((2 - b) s + ...) of docs/model.md section 4 has
     # slope q_e (2 - b) / (eps P_e) in dP; b = eps q'(eps)/q_e by finite difference.
     eps, pe = paper.orifice_eps, paper.pressure
     area = math.pi * paper.valve_diameter**2 / 4

@@ -128,7 +128,7 @@ def test_resonance_band_brackets_the_limits(paper):
                                           / paper.mass) / (2 * math.pi))
     assert high == pytest.approx(math.sqrt((paper.spring_stiffness + spring.closed_stiffness)
                                            / paper.mass) / (2 * math.pi))
-    # MODEL.md section 8: closed valve near 1.82 Hz
+    # docs/model.md section 8: closed valve near 1.82 Hz
     assert high == pytest.approx(1.82, abs=0.03)
 
 

@@ -64,7 +64,7 @@ def test_load_from_gauge_pressure_and_area():
 
 
 def _model_force(params, height, index):
-    """Gauge-law force (MODEL.md section 1) of the closed chamber at a height.
+    """Gauge-law force (docs/model.md section 1) of the closed chamber at a height.
 
     The pressure follows from conservation of the air mass (physics.air_mass),
     solved here by root finding - independent of the spring-rate formula.

@@ -173,7 +173,7 @@ def test_engine_derivative_is_the_reference_path_bit_for_bit(paper, model, law):
 
 
 def test_air_mass_is_conserved_over_a_run(paper):
-    # MODEL.md section 2: the total air mass is invariant for any valve
+    # docs/model.md section 2: the total air mass is invariant for any valve
     # opening; the engine's state after a switching run keeps it.
     case = Case(paper, Sine(1.5), "inverted")
     state = run_batch([case])[0]

@@ -59,7 +59,7 @@ def test_transmissibility_converges_as_rtol_shrinks(paper, controller):
 
 @pytest.mark.parametrize("controller", ["fixed", "direct"])
 def test_transmissibility_converges_as_orifice_eps_shrinks(paper, controller):
-    # MODEL.md section 4: the regularisation's effect vanishes as eps -> 0.
+    # docs/model.md section 4: the regularisation's effect vanishes as eps -> 0.
     values = [steady_state_reference(Case(paper.replace(orifice_eps=eps), Sine(1.3),
                                           controller)).transmissibility[0]
               for eps in (1e-2, 1e-3, 1e-4, 1e-5)]

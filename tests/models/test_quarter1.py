@@ -1,4 +1,4 @@
-"""1-DOF model: wiring, sign corrections, invariants and limits (MODEL.md sections 1-4, 9)."""
+"""1-DOF model: wiring, sign corrections, invariants and limits (docs/model.md sections 1-4, 9)."""
 
 import numpy as np
 import pytest
@@ -50,7 +50,7 @@ def test_mechanical_forces_oppose_deflection(paper):
                                         "skyhook-continuous", "groundhook-continuous",
                                         "direct+lag+delay+dwell"])
 def test_air_mass_is_conserved_along_a_run(paper, controller):
-    # MODEL.md section 2 invariant, for any valve opening - continuous,
+    # docs/model.md section 2 invariant, for any valve opening - continuous,
     # lagging, delayed or held.
     if controller.startswith("direct+"):
         paper = paper.replace(valve_time_constant=0.01, valve_delay=0.005,
@@ -95,7 +95,7 @@ def test_energy_is_conserved_with_valve_closed_and_no_damping(paper):
 
 
 def _linear_transmissibility(params, frequency, volume):
-    # Closed form of MODEL.md section 9: k_air = n P_e A_e (dV/dh) / V.
+    # Closed form of docs/model.md section 9: k_air = n P_e A_e (dV/dh) / V.
     k_air = (params.polytropic_index * params.pressure * params.equilibrium_area * 0.05
              / volume)
     w = 2 * np.pi * frequency
@@ -125,7 +125,7 @@ def test_wide_open_valve_is_one_soft_spring(paper, frequency):
 
 
 def test_resonances_of_the_default_set(paper):
-    # MODEL.md section 8: ~1.82 Hz closed, ~1.25 Hz with the 20 mm valve.
+    # docs/model.md section 8: ~1.82 Hz closed, ~1.25 Hz with the 20 mm valve.
     def peak(params, freqs):
         values = [steady_state_reference(Case(params, Sine(f))).transmissibility[0]
                   for f in freqs]

@@ -1,4 +1,4 @@
-"""Air-spring force laws (MODEL.md section 1)."""
+"""Air-spring force laws (docs/model.md section 1)."""
 
 import pytest
 

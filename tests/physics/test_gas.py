@@ -1,4 +1,4 @@
-"""Chamber pressure rates and air mass (MODEL.md section 2)."""
+"""Chamber pressure rates and air mass (docs/model.md section 2)."""
 
 import pytest
 from hypothesis import given
@@ -27,7 +27,7 @@ def test_isothermal_form_is_n_equal_one():
 
 
 def test_isothermal_reservoir_has_no_stray_n():
-    # Paper's (20) keeps an n; MODEL.md: (19) with n = 1.
+    # Paper's (20) keeps an n; docs/model.md [2.2] with n = 1.
     rate = reservoir_pressure_rate(PE, 0.04, 1e-3, PE, 1.0, R, T)
     assert rate == pytest.approx(-R * T / 0.04 * 1e-3, rel=1e-14)
 
@@ -41,7 +41,7 @@ def test_reservoir_loses_what_the_spring_gains():
        st.floats(min_value=-1e-2, max_value=1e-2), st.floats(min_value=-0.1, max_value=0.1))
 def test_rates_are_the_derivative_of_the_air_mass(n, pressure, volume_rate, mass_flow):
     # d/dt m(P(t), V(t)) must equal the mass flow: spring gains m_dot, reservoir
-    # loses it (the invariant of MODEL.md section 2).
+    # loses it (the invariant of docs/model.md section 2).
     volume, dt = 0.0104, 1e-7
     dp = spring_pressure_rate(pressure, volume, volume_rate, mass_flow, PE, n, R, T)
     m0 = air_mass(pressure - 0.5 * dt * dp, volume - 0.5 * dt * volume_rate, PE, n, R, T)

@@ -1,4 +1,4 @@
-"""Air-spring geometry (MODEL.md section 3)."""
+"""Air-spring geometry (docs/model.md section 3)."""
 
 import numpy as np
 import pytest
@@ -9,7 +9,7 @@ from airsusp.physics.geometry import interpolate_geometry
 
 
 def test_equilibrium_values_come_from_the_functions_not_table_1(paper):
-    # MODEL.md section 3: V(0.24) = 0.01044 m^3 and A(0.24) = 0.0453 m^2, not
+    # docs/model.md section 3: V(0.24) = 0.01044 m^3 and A(0.24) = 0.0453 m^2, not
     # Table 1's 0.011 and 0.0485.
     assert paper.equilibrium_volume == pytest.approx(0.05 * 0.24 - 0.00156, rel=1e-14)
     assert paper.equilibrium_area == pytest.approx(-0.05 * 0.24 + 0.0573, rel=1e-14)

@@ -1,4 +1,4 @@
-"""Orifice mass flow (MODEL.md section 4): corrections, invariants, reference values."""
+"""Orifice mass flow (docs/model.md section 4): corrections, invariants, reference values."""
 
 import math
 
@@ -23,7 +23,7 @@ pressures = st.floats(min_value=1e4, max_value=2e6)
 
 
 def test_critical_ratio_is_0_5283_not_the_papers_0_518():
-    # MODEL.md section 4 correction; closed form (2/(g+1))^(g/(g-1)) for g = 1.4.
+    # docs/model.md section 4 correction; closed form (2/(g+1))^(g/(g-1)) for g = 1.4.
     assert critical_pressure_ratio() == pytest.approx(0.528282, abs=1e-6)
     assert abs(critical_pressure_ratio() - 0.518) > 0.01
 

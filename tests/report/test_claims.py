@@ -2,7 +2,7 @@
 
 The studies are run through the real grid runner on a closed-form LINEAR engine
 (base-excited 1-DOF oscillator, transmissibility |k + i w c| / |k - M w^2 + i w c|,
-with the air-spring stiffness of MODEL.md section 9 (closed n P A dV/dh / V_sp,e;
+with the air-spring stiffness of docs/model.md section 9 (closed n P A dV/dh / V_sp,e;
 open with V_sp,e + V_r) and a valve damping that vanishes closed and wide open),
 so what each verdict must be follows from linear vibration theory; then the
 same data with a swept coordinate reversed must flip the verdict.

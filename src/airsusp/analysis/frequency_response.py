@@ -1,4 +1,4 @@
-"""Transfer function of vertical displacement H(f) = |Z(f)| / |Z0(f)| (MODEL.md section 6).
+"""Transfer function of vertical displacement H(f) = |Z(f)| / |Z0(f)| (docs/model.md section 6).
 
 Two methods, labelled in every result:
 

@@ -1,10 +1,10 @@
-"""Linearised (small-signal) model of the pneumatic suspension (MODEL.md section 9).
+"""Linearised (small-signal) model of the pneumatic suspension (docs/model.md section 9).
 
 About static equilibrium, with a *linear* orifice ``m_dot = G (P_r - P_sp)``
 (conductance ``G`` [kg/(s Pa)]), the air spring + reservoir is a
 standard-linear-solid (Zener) element whose complex stiffness follows in
 closed form from the linearised Eqs. (14), (19) and (1) of [1]. The
-square-root orifice law (Eqs. (22), (23), MODEL.md section 4) is replaced by
+square-root orifice law (Eqs. (22), (23), docs/model.md section 4) is replaced by
 its describing function: the conductance whose flow has the same first
 harmonic, at a given pressure-difference amplitude. A self-consistent
 iteration finds the amplitude that the motion itself produces.
@@ -106,7 +106,7 @@ class LinearAirSpring:
 
     @property
     def closed_stiffness(self) -> float:
-        """K_closed = n P_sp,e A_e V'/V_sp,e + K_A [N/m] (valve closed, MODEL.md section 9)."""
+        """K_closed = n P_sp,e A_e V'/V_sp,e + K_A [N/m] (valve closed, docs/model.md section 9)."""
         return self.effective_area * self.pressure_gain + self.area_stiffness
 
     @property
@@ -168,7 +168,7 @@ def _area_slope(params: Parameters) -> float:
 def linearise_air_spring(params: Parameters) -> LinearAirSpring:
     """Linearise the air spring + reservoir about static equilibrium.
 
-    Eqs. (14), (19), (1) of [1] (corrected, MODEL.md sections 1-2) linearised
+    Eqs. (14), (19), (1) of [1] (corrected, docs/model.md sections 1-2) linearised
     about ``P_sp = P_r = P_sp,e``, ``h = h_e``; see the module docstring for
     the derivation and the resulting Zener complex stiffness.
 
@@ -214,7 +214,7 @@ def air_spring_complex_stiffness(params: Parameters,
         K_air(f) = (K_open + K_closed i w tau) / (1 + i w tau),
         tau = 1 / (G (n R T_e) (1/V_sp,e + 1/V_r)),  w = 2 pi f
 
-    (module docstring; MODEL.md section 9 for the two limits).
+    (module docstring; docs/model.md section 9 for the two limits).
 
     Parameters
     ----------
@@ -272,7 +272,7 @@ def orifice_small_signal_conductance(params: Parameters,
     ``P_sp = P_r = P_sp,e``, taken numerically from that function (Richardson
     extrapolation of ``m_dot(dP)/dP`` at ``dP = 1e-6 eps P_sp,e`` and twice it).
     Below ``1 - P_d/P_u < orifice_eps`` the law is the laminar blend of
-    MODEL.md section 4, so this is its laminar slope; it grows as
+    docs/model.md section 4, so this is its laminar slope; it grows as
     ``eps^(-1/2)`` when eps -> 0 (the square-root law has infinite slope).
 
     Parameters
@@ -299,7 +299,7 @@ def orifice_describing_conductance(params: Parameters, pressure_amplitude: float
     """Describing-function (equivalent linear) conductance of the orifice [kg/(s Pa)].
 
     First-harmonic balance of the regularised orifice law (Eqs. (22), (23) in
-    [1], MODEL.md section 4) for a sinusoidal pressure difference
+    [1], docs/model.md section 4) for a sinusoidal pressure difference
     ``P_r - P_sp = A sin(theta)`` centred on P_sp,e (``P_sp = P_e - dP/2``,
     ``P_r = P_e + dP/2``, an odd flow law)::
 

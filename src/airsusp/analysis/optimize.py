@@ -3,7 +3,7 @@
 Objectives (each a small object following :class:`Objective`):
 
 * :class:`PeakTransmissibility` - the peak over frequency of the nonlinear
-  stepped-sine H(f) (:func:`airsusp.frequency_response`, MODEL.md section 6);
+  stepped-sine H(f) (:func:`airsusp.frequency_response`, docs/model.md section 6);
 * :class:`LinearPeakTransmissibility` - the same on the linearised model
   (:mod:`airsusp.analysis.linear`), with the describing-function or the
   small-signal orifice conductance: fast, and the first guess of the former;
@@ -264,7 +264,7 @@ class PeakTransmissibility:
     fixed valve, the slow drift of the mean pressures) are kept - leaving them
     out would cut the resonance off and underestimate the peak - and the
     value is flagged ``steady = False`` in the details when the peak itself
-    is such a window-dependent H (MODEL.md section 6).
+    is such a window-dependent H (docs/model.md section 6).
 
     Attributes
     ----------

@@ -16,7 +16,7 @@ Exact for a curve that is quadratic (and, with four or more points, cubic) in
 light damping (ratio 0.05, a peak narrower than the grid step) is worse.
 
 Points that are not periodic steady states (``period_multiple != 1``) are
-never used: their H is not a steady-state value of period T (MODEL.md section 6).
+never used: their H is not a steady-state value of period T (docs/model.md section 6).
 """
 
 from __future__ import annotations

@@ -22,7 +22,7 @@ formula", ``f_n = 188 sqrt(K / Load)`` cpm in lb/in and lb)::
     f_n = (1 / (2 pi)) sqrt(K g / Load),   Load = P_g A_1
 
 As s -> 0 this tends to the linearised closed-valve stiffness of the gauge
-force law (MODEL.md sections 1 and 9)::
+force law (docs/model.md sections 1 and 9)::
 
     K -> n (P_g + P_atm) A_1 (dV/dh) / V_1 - P_g dA/dh
 
@@ -203,7 +203,7 @@ def spring_rate_from_parameters(params: Parameters, half_stroke: float = FIRESTO
                                 gravity: float = STANDARD_GRAVITY) -> SpringRate:
     """Firestone's dynamic spring rate of a parameter set's air spring at design height.
 
-    Samples the geometry (``V_sp(h)``, ``A_eff(h)``, MODEL.md section 3) at
+    Samples the geometry (``V_sp(h)``, ``A_eff(h)``, docs/model.md section 3) at
     ``h_e`` and ``h_e +/- s`` and applies :func:`spring_rate` with
     ``P_g = P_sp,e - P_atm`` and ``Load = P_g A_eff(h_e)``.
 

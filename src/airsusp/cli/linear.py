@@ -1,4 +1,4 @@
-"""``airsusp linear``: transfer function of the linearised model (MODEL.md section 9)."""
+"""``airsusp linear``: transfer function of the linearised model (docs/model.md section 9)."""
 
 from __future__ import annotations
 

@@ -70,7 +70,7 @@ def tf_command(
     out: Path | None = typer.Option(None, "--out", help="Write the result (.nc, .csv, .json)."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG plot."),
 ) -> None:
-    """Transfer function H(f) = |Z|/|Z0| of the body displacement (MODEL.md section 6)."""
+    """Transfer function H(f) = |Z|/|Z0| of the body displacement (docs/model.md section 6)."""
     params = build_parameters(preset, config, set_)
     amplitude_m = parse_number("amplitude", amplitude, "a finite amplitude > 0 [m]",
                                minimum=0.0)

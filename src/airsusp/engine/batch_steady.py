@@ -1,6 +1,6 @@
 """Compiled steady-state search of one run: settling, Newton shooting, classification.
 
-The semantics are the reference engine's (MODEL.md section 6,
+The semantics are the reference engine's (docs/model.md section 6,
 :func:`~airsusp.engine.reference.steady_state_reference`): the response is
 periodic with multiple ``k`` when the state at the input-period boundaries
 repeats after ``k`` periods; the smallest such ``k <= max_multiple`` is
@@ -170,7 +170,7 @@ def _spring_deflection(problem, t, x):
 def air_masses(problem, t, x):
     """Air mass in the spring and in the reservoir at (t, x) [kg], [kg].
 
-    MODEL.md section 2: ``m_i = (P_sp,e / (R T_e)) (P_i / P_sp,e)^(1/n) V_i``
+    docs/model.md section 2: ``m_i = (P_sp,e / (R T_e)) (P_i / P_sp,e)^(1/n) V_i``
     (:func:`~airsusp.physics.gas.air_mass`), the spring volume from the
     geometry at ``h = h_e + deflection``. Their sum is conserved for any
     valve opening.

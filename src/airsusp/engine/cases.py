@@ -64,7 +64,7 @@ class Case:
 
 @dataclass(frozen=True)
 class SteadyOptions:
-    """Options of the steady-state search (MODEL.md section 6).
+    """Options of the steady-state search (docs/model.md section 6).
 
     Attributes
     ----------
@@ -176,5 +176,5 @@ class SteadyState:
 
     @property
     def transmissibility(self) -> np.ndarray:
-        """H = |Z| / |Z0| at each line [-] (MODEL.md section 6)."""
+        """H = |Z| / |Z0| at each line [-] (docs/model.md section 6)."""
         return np.abs(self.response) / np.abs(self.input)

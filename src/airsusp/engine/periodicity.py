@@ -1,4 +1,4 @@
-"""Steady-state and period detection on the period map (MODEL.md section 6).
+"""Steady-state and period detection on the period map (docs/model.md section 6).
 
 The state is sampled at every input-period boundary, ``x_j = x(j T)``. A
 response of period ``k T`` repeats after ``k`` boundaries: ``d_j = |x_j -

@@ -1,6 +1,6 @@
 """1-DOF quarter vehicle under base excitation - the paper's model.
 
-MODEL.md section 1: state ``(z, z', P_sp, P_r)``; the suspension stands on a
+docs/model.md section 1: state ``(z, z', P_sp, P_r)``; the suspension stands on a
 base moving as ``z0(t)``::
 
     M z'' = -k (z - z0) - c (z' - z0') + F_sp          (2), (4), sign corrected

@@ -1,4 +1,4 @@
-"""2-DOF quarter car: sprung and unsprung mass on a tyre (MODEL.md section 9).
+"""2-DOF quarter car: sprung and unsprung mass on a tyre (docs/model.md section 9).
 
 State ``(z_s, z_s', z_u, z_u', P_sp, P_r)``; road input ``z_r(t)``::
 

@@ -2,7 +2,7 @@
 
 Spring k, damper c and the air spring with its reservoir and valve, as a
 function of the relative motion ``h - h_e = z - z_l``. Both quarter-car
-models compose it (MODEL.md sections 1-4).
+models compose it (docs/model.md sections 1-4).
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ def suspension_element(relative_displacement: float, relative_velocity: float,
                        valve_diameter: float, p, heights, volumes, areas, extrapolate):
     """Force of the suspension on the sprung mass and the two pressure rates.
 
-    MODEL.md section 1-4::
+    docs/model.md section 1-4::
 
         h    = h_e + (z - z_l)                              air-spring height
         F    = -k (z - z_l) - c (z' - z_l') + F_sp           (2), (4), sign corrected

@@ -1,4 +1,4 @@
-"""Physical constants used by the model (MODEL.md section 2 and 4)."""
+"""Physical constants used by the model (docs/model.md section 2 and 4)."""
 
 from __future__ import annotations
 
@@ -12,19 +12,19 @@ __all__ = [
 #: Specific gas constant of air, R [J/(kg K)] (paper, below Eq. (10)).
 GAS_CONSTANT_AIR = 287.06
 
-#: Standard atmospheric pressure, P_atm [Pa] (MODEL.md section 1, gauge force law).
+#: Standard atmospheric pressure, P_atm [Pa] (docs/model.md section 1, gauge force law).
 ATMOSPHERIC_PRESSURE = 101325.0
 
 #: Ratio of specific heats used for the orifice flow, gamma [-].
 #: The flow through an orifice is fast and isentropic, so it uses 1.4 whatever
-#: the chamber process index n (MODEL.md section 4).
+#: the chamber process index n (docs/model.md section 4).
 ORIFICE_GAMMA = 1.4
 
 
 def critical_pressure_ratio(gamma: float = ORIFICE_GAMMA) -> float:
     """Critical (choking) pressure ratio r_c = (2/(gamma+1))^(gamma/(gamma-1)) [-].
 
-    Correction of the paper (MODEL.md section 4): the paper prints 0.518; for
+    Correction of the paper (docs/model.md section 4): the paper prints 0.518; for
     gamma = 1.4 the value is 0.5283, which makes the mass flow continuous.
 
     Parameters

@@ -1,4 +1,4 @@
-"""Air-spring force on the sprung mass (MODEL.md section 1, Eq. (1) in [1]).
+"""Air-spring force on the sprung mass (docs/model.md section 1, Eq. (1) in [1]).
 
 References
 ----------
@@ -21,7 +21,7 @@ def air_spring_force_paper(spring_pressure: float, equilibrium_pressure: float,
 
         F_sp = (P_sp - P_sp,e) * A_eff(h)
 
-    It enters the equation of motion with a ``+`` sign (MODEL.md section 1
+    It enters the equation of motion with a ``+`` sign (docs/model.md section 1
     corrects the paper's ``-F_sp`` in (2), (4)).
 
     Parameters
@@ -45,7 +45,7 @@ def air_spring_force_paper(spring_pressure: float, equilibrium_pressure: float,
 def air_spring_force_gauge(spring_pressure: float, equilibrium_pressure: float,
                            effective_area: float, equilibrium_area: float,
                            atmospheric_pressure: float) -> float:
-    """Dynamic air-spring force from the gauge pressure [N] (MODEL.md section 1).
+    """Dynamic air-spring force from the gauge pressure [N] (docs/model.md section 1).
 
     ::
 

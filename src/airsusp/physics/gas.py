@@ -1,4 +1,4 @@
-"""Polytropic gas in the air-spring chamber and the reservoir (MODEL.md section 2).
+"""Polytropic gas in the air-spring chamber and the reservoir (docs/model.md section 2).
 
 References
 ----------
@@ -21,7 +21,7 @@ def spring_pressure_rate(spring_pressure: float, spring_volume: float, volume_ra
                          temperature: float) -> float:
     """Rate of change of the air-spring pressure dP_sp/dt [Pa/s].
 
-    Eq. (14) in [1], corrected (MODEL.md section 2)::
+    Eq. (14) in [1], corrected (docs/model.md section 2)::
 
         P_sp' = n R T_e / V_sp * (P_sp / P_sp,e)^((n-1)/n) * m_dot  -  n P_sp / V_sp * V_sp'
 
@@ -66,7 +66,7 @@ def reservoir_pressure_rate(reservoir_pressure: float, reservoir_volume: float,
                             temperature: float) -> float:
     """Rate of change of the reservoir pressure dP_r/dt [Pa/s].
 
-    Eq. (19) in [1], corrected (MODEL.md section 2)::
+    Eq. (19) in [1], corrected (docs/model.md section 2)::
 
         P_r' = -n R T_e / V_r * (P_r / P_sp,e)^((n-1)/n) * m_dot
 
@@ -106,7 +106,7 @@ def air_mass(pressure: float, volume: float, equilibrium_pressure: float,
              polytropic_index: float, gas_constant: float, temperature: float) -> float:
     """Air mass in a chamber along the polytropic process [kg].
 
-    MODEL.md section 2 (from Eqs. (9)-(12) in [1])::
+    docs/model.md section 2 (from Eqs. (9)-(12) in [1])::
 
         m = (P_e / (R T_e)) * (P / P_e)^(1/n) * V
 

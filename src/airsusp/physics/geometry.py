@@ -1,4 +1,4 @@
-"""Air-spring geometry V_sp(h), A_eff(h) (MODEL.md section 3, Eq. (17) in [1]).
+"""Air-spring geometry V_sp(h), A_eff(h) (docs/model.md section 3, Eq. (17) in [1]).
 
 Both kinds of geometry a user can give - affine functions and tabulated
 manufacturer curves - are evaluated by one compiled function on a table of

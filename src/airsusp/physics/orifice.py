@@ -1,6 +1,6 @@
 """Mass flow through the valve orifice between air spring and reservoir.
 
-MODEL.md section 4; Eqs. (22), (23) in [1], corrected. The flow through an
+docs/model.md section 4; Eqs. (22), (23) in [1], corrected. The flow through an
 orifice is fast and isentropic, so it uses ``gamma = 1.4`` whatever the
 chamber index n.
 
@@ -50,7 +50,7 @@ def orifice_flow_magnitude(upstream_pressure: float, downstream_pressure: float,
                            gas_constant: float, temperature: float) -> float:
     """Magnitude of the orifice mass flow, unregularised [kg/s].
 
-    Eqs. (22), (23) in [1], corrected (MODEL.md section 4), ``r = P_d/P_u``::
+    Eqs. (22), (23) in [1], corrected (docs/model.md section 4), ``r = P_d/P_u``::
 
         r >  r_c: q = C_d S P_u sqrt(2 gamma/((gamma-1) R T) (r^(2/gamma) - r^((gamma+1)/gamma)))
         r <= r_c: q = C_d S P_u sqrt(gamma/(R T)) (2/(gamma+1))^((gamma+1)/(2(gamma-1)))
@@ -95,7 +95,7 @@ def orifice_mass_flow_exact(spring_pressure: float, reservoir_pressure: float,
     """Mass flow into the air spring through the orifice, unregularised [kg/s].
 
     ``m_dot = sign(P_r - P_sp) * q(P_u, P_d)``, ``P_u = max``, ``P_d = min``
-    (MODEL.md section 4; the paper's ``sign(P_d - P_u)`` is never positive).
+    (docs/model.md section 4; the paper's ``sign(P_d - P_u)`` is never positive).
     ``dm/dP`` is infinite at equal pressures: solvers use
     :func:`orifice_mass_flow`.
 
@@ -139,7 +139,7 @@ def orifice_mass_flow(spring_pressure: float, reservoir_pressure: float,
     quadratic ``q = q_e ((2 - b) s + (b - 1) s^2)``, ``s = x/eps``, where
     ``q_e`` is the exact flow at ``x = eps`` and ``b = eps q'(eps)/q_e``.
     This blend is linear (laminar) at x = 0, matches value and slope at
-    x = eps (C1), and tends to the exact law as eps -> 0 (MODEL.md section 4).
+    x = eps (C1), and tends to the exact law as eps -> 0 (docs/model.md section 4).
 
     Parameters
     ----------

@@ -23,7 +23,7 @@ import xarray as xr
 __all__ = ["SYMBOLS", "VARIABLE_SUFFIXES", "combine_results", "curve_labels", "study_csv",
            "study_variable"]
 
-#: Short symbols for legends (MODEL.md notation); other parameters keep their name.
+#: Short symbols for legends (docs/model.md notation); other parameters keep their name.
 SYMBOLS = {"mass": "M", "spring_stiffness": "k", "damping": "c", "pressure": "P_sp,e",
            "polytropic_index": "n", "valve_diameter": "d", "valve_d_min": "d_min",
            "valve_d_max": "d_max", "reservoir_volume": "V_r", "temperature": "T_e",
