@@ -3,7 +3,9 @@
 Contract of an excitation (what the engines need), numbered:
 
 1. ``kind``: ``HARMONIC`` (a sum of sines) or ``SAMPLED`` (a table of
-   displacement and velocity against time, interpolated linearly).
+   displacement and velocity against time, interpolated by cubic Hermite
+   segments: displacement and velocity continuous, the velocity the exact
+   derivative of the displacement; docs/roads-and-comfort.md).
 2. ``arrays()``: three float arrays. Harmonic: amplitudes [m], frequencies
    [Hz], phases [rad] of ``z0 = sum a sin(2 pi f t + phi)``. Sampled: times
    [s], displacements [m], velocities [m/s].
@@ -32,6 +34,8 @@ __all__ = [
     "Sampled",
     "Sine",
     "excitation_input",
+    "highest_frequency",
+    "knot_segment",
     "multisine_frequencies",
 ]
 
@@ -49,8 +53,18 @@ def excitation_input(kind: int, time: float, first: np.ndarray, second: np.ndarr
         z0  = sum_i a_i sin(2 pi f_i t + phi_i)
         z0' = sum_i a_i 2 pi f_i cos(2 pi f_i t + phi_i)
 
-    Sampled: linear interpolation of the tabulated displacement and velocity,
-    held constant outside the table.
+    Sampled: the cubic Hermite interpolant of the tabulated displacement
+    z_k and velocity v_k on each segment ``[t_k, t_k+1]`` (h = t_k+1 - t_k,
+    s = (t - t_k) / h)::
+
+        z0  = (2s^3 - 3s^2 + 1) z_k + (s^3 - 2s^2 + s) h v_k
+              + (3s^2 - 2s^3) z_k+1 + (s^3 - s^2) h v_k+1
+        z0' = d z0 / dt
+
+    which passes through every knot with the tabulated velocity, so the
+    input is continuously differentiable (only z0'' jumps at a knot) and
+    its velocity is consistent with its displacement. Held at the end
+    values outside the table.
 
     Parameters
     ----------
@@ -83,11 +97,50 @@ def excitation_input(kind: int, time: float, first: np.ndarray, second: np.ndarr
         return second[0], third[0]
     if time >= first[count - 1]:
         return second[count - 1], third[count - 1]
-    lo = segment_index(first, time)
-    hi = lo + 1
-    w = (time - first[lo]) / (first[hi] - first[lo])
-    return (second[lo] + w * (second[hi] - second[lo]),
-            third[lo] + w * (third[hi] - third[lo]))
+    lo = knot_segment(first, time)
+    h = first[lo + 1] - first[lo]
+    s = (time - first[lo]) / h
+    s2 = s * s
+    z0, z1 = second[lo], second[lo + 1]
+    v0, v1 = third[lo], third[lo + 1]
+    displacement = (z0 + s2 * (2.0 * s - 3.0) * (z0 - z1)
+                    + h * s * (1.0 - s) * ((1.0 - s) * v0 - s * v1))
+    velocity = (6.0 * s * (s - 1.0) * (z0 - z1) / h
+                + (1.0 - s) * (1.0 - 3.0 * s) * v0 + s * (3.0 * s - 2.0) * v1)
+    return displacement, velocity
+
+
+@njit(cache=True, inline="always")
+def knot_segment(knots: np.ndarray, x: float) -> int:
+    """Index ``i`` with ``knots[i] <= x < knots[i+1]`` for x inside the table.
+
+    O(1) on an evenly spaced table (the index is guessed from the spacing
+    and checked); bisection (:func:`~airsusp.physics.tables.segment_index`)
+    otherwise.
+
+    Parameters
+    ----------
+    knots : ndarray
+        Strictly increasing knot times [s], at least two.
+    x : float
+        Time looked up, ``knots[0] < x < knots[-1]`` [s].
+
+    Returns
+    -------
+    int
+        Segment index [-].
+    """
+    last = knots.shape[0] - 1
+    i = int((x - knots[0]) / (knots[last] - knots[0]) * last)
+    i = min(max(i, 0), last - 1)
+    if knots[i] <= x:
+        if x < knots[i + 1]:
+            return i
+        if i + 2 <= last and x < knots[i + 2]:
+            return i + 1
+    elif i > 0 and knots[i - 1] <= x:
+        return i - 1
+    return segment_index(knots, x)
 
 
 def _positive(name: str, value: float) -> float:
@@ -259,11 +312,16 @@ class Sampled:
         Input displacement at those times [m].
     velocity : ndarray
         Input velocity at those times [m/s].
+    highest_frequency : float, optional
+        Highest frequency the signal holds [Hz] (a road: speed times its
+        highest spatial frequency), when known; the entry points then refuse
+        an output sample rate below twice it.
     """
 
     time: np.ndarray
     displacement: np.ndarray
     velocity: np.ndarray
+    highest_frequency: float | None = None
 
     kind = SAMPLED
     period = None
@@ -273,3 +331,25 @@ class Sampled:
         """Times [s], displacements [m], velocities [m/s]."""
         return (np.asarray(self.time, dtype=float), np.asarray(self.displacement, dtype=float),
                 np.asarray(self.velocity, dtype=float))
+
+
+def highest_frequency(excitation) -> float | None:
+    """Highest frequency an excitation holds [Hz], None if it is not known.
+
+    Harmonic inputs: their highest line; a sampled input: its
+    ``highest_frequency`` (a road sets it), else None.
+
+    Parameters
+    ----------
+    excitation : Sine, Multisine or Sampled
+        The input.
+
+    Returns
+    -------
+    float or None
+        The frequency [Hz].
+    """
+    if int(excitation.kind) == HARMONIC:
+        return float(np.max(excitation.arrays()[1]))
+    value = getattr(excitation, "highest_frequency", None)
+    return None if value is None else float(value)

@@ -273,7 +273,8 @@ def iso8608_profile(road_class: str, speed: float, duration: float, seed: int = 
     displacement = np.append(elevation, elevation[0])  # periodic: z(L) = z(0)
     velocity = v * np.append(slope, slope[0])
     window, window_rate = _fade(time, fade)
-    return Sampled(time, displacement * window, velocity * window + displacement * window_rate)
+    return Sampled(time, displacement * window, velocity * window + displacement * window_rate,
+                   highest_frequency=v * n_high)
 
 
 def _feature_grid(start: float, passage: float, total: float, rate: float) -> np.ndarray:

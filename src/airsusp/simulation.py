@@ -6,6 +6,8 @@ import numpy as np
 
 from airsusp.control import get_controller
 from airsusp.engine.cases import Case
+from airsusp.engine.timedomain import check_time_options, simulate_many
+from airsusp.errors import PhysicalRangeError
 from airsusp.models import get_model
 from airsusp.params import Parameters
 from airsusp.result import SimulationResult
@@ -14,9 +16,9 @@ __all__ = ["simulate"]
 
 
 def simulate(params: Parameters, excitation, duration: float, controller: str = "fixed",
-             model: str = "quarter1", sample_rate: float = 1000.0, rtol: float = 1e-9,
-             method: str = "DOP853", initial_state: np.ndarray | None = None
-             ) -> SimulationResult:
+             model: str = "quarter1", sample_rate: float = 1000.0, rtol: float | None = None,
+             method: str = "DOP853", initial_state: np.ndarray | None = None,
+             engine: str = "batch") -> SimulationResult:
     """Time history of the quarter-vehicle model under an excitation.
 
     Parameters
@@ -32,24 +34,41 @@ def simulate(params: Parameters, excitation, duration: float, controller: str = 
     model : str
         ``quarter1`` or ``quarter2``.
     sample_rate : float
-        Output samples per second [Hz].
-    rtol : float
-        Relative tolerance of the integrator [-].
+        Output samples per second [Hz]; at least twice the excitation's
+        highest frequency.
+    rtol : float, optional
+        Relative tolerance of the integrator [-] (absolute tolerances are
+        rtol times each state's scale); default 1e-7 on the batch engine,
+        1e-9 on the reference engine.
     method : str
-        scipy solve_ivp method.
+        scipy solve_ivp method (reference engine).
     initial_state : ndarray, optional
         Start state (default: static equilibrium, Eq. (21)). With a lagging valve
         (``valve_time_constant > 0``, a switching law) either the model's
         states (the valve starts at its first command) or those followed by
         the valve diameter [m], e.g. ``result.valve_diameter[-1]`` of a
         previous run.
+    engine : str
+        ``batch`` (compiled Dormand-Prince 5(4), default) or ``reference``
+        (scipy ``solve_ivp``); both integrate the same right-hand sides
+        (docs/performance.md, their agreement).
 
     Returns
     -------
     SimulationResult
         Time, named states, inputs, valve diameter, switch times, parameters.
-    """
-    from airsusp.engine.reference import simulate_reference  # scipy.integrate: 0.3 s to import
 
+    Raises
+    ------
+    ParameterError
+        An option out of range (named, with its allowed range).
+    PhysicalRangeError
+        The run left the physical range (the time and the state).
+    """
+    check_time_options(excitation, duration, sample_rate, rtol, method, engine)
     case = Case(params, excitation, get_controller(controller), get_model(model))
-    return simulate_reference(case, duration, sample_rate, rtol, method, initial_state)
+    ((_, result),) = simulate_many([case], duration, sample_rate, engine=engine, rtol=rtol,
+                                   method=method, initial_states=[initial_state])
+    if isinstance(result, PhysicalRangeError):
+        raise result
+    return result

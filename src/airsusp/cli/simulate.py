@@ -16,6 +16,7 @@ from airsusp.cli.common import (
     echo_err,
     parse_number,
 )
+from airsusp.engine.timedomain import TIME_ENGINES
 from airsusp.errors import ParameterError
 from airsusp.excitation import Multisine, Sine
 from airsusp.roads import ROAD_SYNTAX, parse_road
@@ -54,6 +55,8 @@ def simulate_command(
     out: Path = typer.Option(Path("simulation.csv"), "--out",
                              help="Time history (.csv or .nc)."),
     plot: Path | None = typer.Option(None, "--plot", help="PNG plot of the time history."),
+    engine: str = typer.Option("batch", "--engine", metavar="batch|reference",
+                               help="Integrator: compiled batch engine or scipy reference."),
 ) -> None:
     """Simulate a time history and write it (CSV or NetCDF) and a PNG plot."""
     params = build_parameters(preset, config, set_)
@@ -63,6 +66,8 @@ def simulate_command(
                                minimum=0.0)
     duration_s = parse_number("duration", duration, "a finite duration > 0 [s]", minimum=0.0)
     rate = parse_number("sample-rate", sample_rate, "a finite rate > 0 [Hz]", minimum=0.0)
+    if engine not in TIME_ENGINES:
+        raise ParameterError("engine", engine, "one of " + ", ".join(TIME_ENGINES))
     if out.suffix.lower() not in (".csv", ".nc"):
         raise ParameterError("out", str(out), "a file ending in .csv or .nc")
     if road is not None:
@@ -72,7 +77,7 @@ def simulate_command(
     else:
         excitation = build_excitation(input_kind, frequency_hz, amplitude_m)
     result = simulate(params, excitation, duration_s, controller=controller, model=model,
-                      sample_rate=rate)
+                      sample_rate=rate, engine=engine)
     dataset = result.to_dataset()
     if out.suffix.lower() == ".nc":
         atomic_write(out, lambda p: dataset.to_netcdf(p, engine="h5netcdf"))

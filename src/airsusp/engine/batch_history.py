@@ -1,0 +1,416 @@
+"""Compiled time history of one run: Dormand-Prince, located switches, valve actuation.
+
+The time-domain counterpart of :func:`airsusp.engine.batch_integrator.advance`
+(same building blocks: the Dormand-Prince step, its error norm and PI
+controller, the switch location on the step's interpolant, the sampling),
+with the on/off valve as an *actuator* between the law and the orifice,
+exactly :class:`airsusp.actuation.ValveActuator`'s semantics:
+
+* every located zero of a switching factor is a *command* (the mode the
+  law asks for, 1 when the product of the tracked factors is > 0);
+* with a delay the command waits in a queue (fixed size
+  :data:`QUEUE_SIZE`, delivery time and mode) and reaches the valve at
+  ``t + valve_delay``; the last command delivered is the valve's target;
+* after an actuation the valve holds at least ``valve_min_dwell``; a target
+  that differs when the dwell ends actuates then.
+
+The integration is cut at every due delivery and dwell end (the next event
+of the actuator), as at a located switch, so the valve opening is constant
+within each step. Every actuation is recorded (the result's
+``switch_times``). With no delay and no dwell the actuator is transparent:
+every command actuates at once, as in the steady-state engine.
+
+Every derivative is the model's own compiled right-hand side fed by
+:func:`~airsusp.excitation.excitation_input`, as in the reference engine.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from airsusp.control import CHATTER_COUNT, FIXED, commanded_diameter, switching_factors
+from airsusp.engine.batch_integrator import (
+    EVALUATIONS,
+    PROBE_TIME,
+    REJECTED,
+    STEPS,
+    _error_norm,
+    _lower_velocity,
+    _step,
+    begin,
+    count_rapid_switch,
+    dense_coefficients,
+    derivative,
+    fill_samples,
+    finish,
+    initial_signs,
+    mode_of,
+    pi_step,
+    polynomial_point,
+    record_violation,
+    rejected_step,
+    simultaneous,
+    switch_in_step,
+    trial_step,
+)
+from airsusp.errors import STATUS_CHATTER, STATUS_NONFINITE
+from airsusp.excitation import excitation_input
+from airsusp.models import layout as L
+
+__all__ = ["QUEUE_SIZE", "STATUS_QUEUE_FULL", "STATUS_SWITCHES_FULL", "run_history"]
+
+#: Commands in flight a delayed valve can hold; a run that issues more
+#: within one delay goes to the reference engine.
+QUEUE_SIZE = 256
+#: Status of a run whose command queue overflowed (handed to the reference engine).
+STATUS_QUEUE_FULL = 101
+#: Status of a run with more actuations than its switch-time buffer (rerun larger).
+STATUS_SWITCHES_FULL = 102
+
+# Actuator state (a float vector): timing, modes, last actuation, queue ring.
+_DELAY = 0
+_DWELL = 1
+_ACTUATED = 2
+_TARGET = 3
+_LAST_CHANGE = 4
+_HEAD = 5
+_COUNT = 6
+ACTUATOR_SIZE = 7
+
+_SAFETY = 0.9
+_ALPHA = 0.2 - 0.75 * 0.04
+_BETA = 0.04
+_MIN_FACTOR = 0.2
+_MAX_FACTOR = 10.0
+_REJECT_FACTOR = 0.2
+
+
+@njit(cache=True)
+def _actuate_if_due(actuator, t):
+    """Actuate to the target if it differs and the dwell is over; return whether it did."""
+    if (actuator[_TARGET] != actuator[_ACTUATED]
+            and t >= actuator[_LAST_CHANGE] + actuator[_DWELL]):
+        actuator[_ACTUATED] = actuator[_TARGET]
+        actuator[_LAST_CHANGE] = t
+        return 1
+    return 0
+
+
+@njit(cache=True)
+def _command(actuator, queue, t, mode):
+    """The law commands ``mode`` at t: 1 if the valve changed now, 0 if not, -1 queue full."""
+    if actuator[_DELAY] > 0.0:
+        count = int(actuator[_COUNT])
+        if count >= queue.shape[0]:
+            return -1
+        slot = (int(actuator[_HEAD]) + count) % queue.shape[0]
+        queue[slot, 0] = t + actuator[_DELAY]
+        queue[slot, 1] = mode
+        actuator[_COUNT] = count + 1
+        return 0
+    actuator[_TARGET] = mode
+    return _actuate_if_due(actuator, t)
+
+
+@njit(cache=True)
+def _next_event(actuator, queue):
+    """Earliest time the valve may change without a new command [s]."""
+    when = np.inf
+    if actuator[_COUNT] > 0:
+        when = queue[int(actuator[_HEAD]), 0]
+    if actuator[_TARGET] != actuator[_ACTUATED]:
+        when = min(when, actuator[_LAST_CHANGE] + actuator[_DWELL])
+    return when
+
+
+@njit(cache=True)
+def _fire(actuator, queue, t):
+    """Deliver the commands due by t; return whether the valve changed."""
+    while actuator[_COUNT] > 0:
+        head = int(actuator[_HEAD])
+        if queue[head, 0] > t:
+            break
+        actuator[_TARGET] = queue[head, 1]
+        actuator[_HEAD] = (head + 1) % queue.shape[0]
+        actuator[_COUNT] -= 1
+    return _actuate_if_due(actuator, t)
+
+
+@njit(cache=True)
+def _actuated(problem, t, y, f0, actuator, switch_times, switch_count, counters, violation):
+    """Record an actuation at t and set f0 = f(t, y) in the new mode; return the status."""
+    if switch_count[0] >= switch_times.shape[0]:
+        record_violation(violation, t, y)
+        return STATUS_SWITCHES_FULL
+    switch_times[switch_count[0]] = t
+    switch_count[0] += 1
+    status = derivative(problem, t, y, f0, int(actuator[_ACTUATED]))
+    counters[EVALUATIONS] += 1
+    if status != 0:
+        record_violation(violation, t, y)
+    return status
+
+
+@njit(cache=True)
+def _integrate(problem, switching, t, t_end, y, K, work, h, signs, rtol, atol, h_max,
+               sample_times, samples, counters, max_steps, violation, actuator, queue,
+               switch_times, switch_count):
+    """Integrate from t to t_end through commands and actuations; return the status."""
+    n = y.shape[0]
+    y_new = work[0]
+    stage = work[1]
+    probe = work[2]
+    D = np.empty((4, n))
+    mode = int(actuator[_ACTUATED]) if switching else 0
+    next_sample, status = begin(problem, True, t, y, K[0], mode, sample_times, samples, 0,
+                                counters, violation)
+    if status != 0:
+        return status
+    previous_error = 1e-4
+    last_switch = -1e300
+    rapid = 0
+    n_samples = sample_times.shape[0]
+    steps = 0
+    while t < t_end:
+        if switching and _next_event(actuator, queue) <= t:
+            if _fire(actuator, queue, t) == 1:
+                mode = int(actuator[_ACTUATED])
+                status = _actuated(problem, t, y, K[0], actuator, switch_times, switch_count,
+                                   counters, violation)
+                if status != 0:
+                    return status
+        t_stop = min(t_end, _next_event(actuator, queue)) if switching else t_end
+        h, h_try, last, status = trial_step(h, h_max, t, t_stop, steps, max_steps, y, violation)
+        if status != 0:
+            return status
+        steps += 1
+        status = _step(problem, t, h_try, y, K, y_new, stage, mode)
+        counters[EVALUATIONS] += 6
+        if status != 0:
+            counters[REJECTED] += 1
+            if h_try <= 1e-13 * max(1.0, abs(t)):
+                record_violation(violation, t + h_try, stage)
+                return status
+            h = _REJECT_FACTOR * h_try
+            continue
+        err = _error_norm(y, y_new, K, h_try, rtol, atol)
+        if not err <= 1.0:
+            counters[REJECTED] += 1
+            h = rejected_step(err, h_try, _ALPHA, _SAFETY, _MIN_FACTOR, _REJECT_FACTOR)
+            if h <= 1e-13 * max(1.0, abs(t)):
+                return _collapse(problem, t, y, y_new, mode, violation)
+            continue
+        counters[STEPS] += 1
+        h_next, previous_error = pi_step(err, previous_error, h_try, _ALPHA, _BETA, _SAFETY,
+                                         _MIN_FACTOR, _MAX_FACTOR)
+        if last and h_next < h:
+            h_next = h
+        if switching:
+            dense_coefficients(K, h_try, D)
+        which, theta_switch, theta_second, t_switch = switch_in_step(
+            problem, switching, y, D, y_new, t, h_try, t_stop, last, signs, probe)
+        if which >= 0:
+            next_sample = fill_samples(y, D, t, h_try, t_switch, y_new, np.inf, sample_times,
+                                       samples, next_sample)
+            polynomial_point(y, D, theta_switch, probe)
+            for i in range(n):
+                y[i] = probe[i]
+            signs[which] = -signs[which]
+            if simultaneous(theta_switch, theta_second, t_switch, h_try):
+                signs[1 - which] = -signs[1 - which]
+            rapid = count_rapid_switch(t_switch, last_switch, rapid)
+            t = last_switch = t_switch
+            if rapid >= CHATTER_COUNT:
+                record_violation(violation, t, y)
+                return STATUS_CHATTER
+            changed = _command(actuator, queue, t, mode_of(signs))
+            if changed < 0:
+                record_violation(violation, t, y)
+                return STATUS_QUEUE_FULL
+            if changed == 1:
+                mode = int(actuator[_ACTUATED])
+                status = _actuated(problem, t, y, K[0], actuator, switch_times, switch_count,
+                                   counters, violation)
+            else:
+                status = derivative(problem, t, y, K[0], mode)
+                counters[EVALUATIONS] += 1
+                if status != 0:
+                    record_violation(violation, t, y)
+            if status != 0:
+                return status
+            h = max(h_next, 1e-9)
+            continue
+        t_new = t_stop if last else t + h_try
+        if next_sample < n_samples and sample_times[next_sample] <= t_new:
+            dense_coefficients(K, h_try, D)
+            next_sample = fill_samples(y, D, t, h_try, t_new, y_new,
+                                       t_stop if last else np.inf, sample_times, samples,
+                                       next_sample)
+        t = t_new
+        for i in range(n):
+            y[i] = y_new[i]
+            K[0, i] = K[6, i]
+        h = h_next
+    if switching and _next_event(actuator, queue) <= t_end and _fire(actuator, queue, t) == 1:
+        status = _actuated(problem, t, y, K[0], actuator, switch_times, switch_count, counters,
+                           violation)
+        if status != 0:
+            return status
+    for j in range(next_sample, n_samples):
+        for i in range(n):
+            samples[j, i] = y[i]
+    return finish(problem, t, y, work[3], counters, violation)
+
+
+@njit(cache=True)
+def _collapse(problem, t, y, y_new, mode, violation):
+    """A step that shrank to the rounding level: name the reason.
+
+    The state the step reached is checked against the physical range (a
+    collapsing air-spring volume drives the pressure rate to infinity: the
+    step shrinks without end while the stages stay, just, in range); if it
+    is in range the run stops with a non-finite state.
+    """
+    scratch = np.empty(y.shape[0])
+    status = derivative(problem, t, y_new, scratch, mode)
+    if status != 0:
+        record_violation(violation, t, y_new)
+        return status
+    record_violation(violation, t, y)
+    return STATUS_NONFINITE
+
+
+@njit(cache=True)
+def sample_outputs(problem, times, samples, initial_mode, switch_times, switching, lagged,
+                   inputs, diameters, commanded):
+    """Inputs and valve diameters at the samples, as the reference engine reports them.
+
+    The mode at a sample is the initial one flipped at every actuation up to
+    and including its time; the commanded diameter is the law's in that mode
+    at the sampled state; the diameter in force is the lag state or the
+    command.
+    """
+    p = problem[2]
+    law = problem[1]
+    lag_index = problem[12] + 2
+    k = 0
+    for j in range(times.shape[0]):
+        t = times[j]
+        while k < switch_times.shape[0] and switch_times[k] <= t:
+            k += 1
+        mode = (initial_mode + k) % 2 if switching else 0
+        displacement, velocity = excitation_input(problem[7], t, problem[8], problem[9],
+                                                  problem[10])
+        inputs[j, 0] = displacement
+        inputs[j, 1] = velocity
+        y = samples[j]
+        f1 = 1.0
+        f2 = 1.0
+        if law != FIXED:
+            f1, f2 = switching_factors(law, y[problem[11]],
+                                       _lower_velocity(problem, y, velocity), 0.0,
+                                       p[L.HYBRID_WEIGHT])
+        command = commanded_diameter(law, mode, f1, f2, p[L.VALVE_DIAMETER], p[L.VALVE_D_MIN],
+                                     p[L.VALVE_D_MAX])
+        commanded[j] = command
+        diameters[j] = y[lag_index] if lagged else command
+
+
+@njit(cache=True)
+def run_history(problem, switching, y, sample_times, rtol, atol, h_max, max_steps, delay,
+                dwell, given_valve, samples, switch_times, switch_count, violation, counters):
+    """Time history of one run from (0, y) to the last sample time.
+
+    Parameters
+    ----------
+    problem : tuple
+        From :func:`~airsusp.engine.batch_integrator.make_problem`.
+    switching : bool
+        Whether the valve law switches.
+    y : ndarray
+        Start state (a lagging valve's diameter last); overwritten with the end state.
+    sample_times : ndarray
+        Output times from 0, increasing [s].
+    rtol : float
+        Relative tolerance [-].
+    atol : ndarray
+        Absolute tolerance of each state [SI].
+    h_max : float
+        Largest step [s].
+    max_steps : int
+        Step budget [-].
+    delay, dwell : float
+        Valve delay and minimum dwell [s].
+    given_valve : bool
+        Whether ``y`` gives the lagging valve's diameter (else it starts at
+        the first command, as in the reference engine).
+    samples : ndarray, shape (len(sample_times), n)
+        Output states.
+    switch_times : ndarray
+        Actuation times [s] (capacity).
+    switch_count : ndarray of int64, shape (1,)
+        Actuations recorded.
+    violation : ndarray, shape (n + 1,)
+        Time [s] and state of a failure.
+    counters : ndarray of int64
+        Steps, rejected steps, switches, evaluations.
+
+    Returns
+    -------
+    (int, int)
+        The valve's initial mode and the status (0, a physical-range status,
+        :data:`STATUS_QUEUE_FULL` or :data:`STATUS_SWITCHES_FULL`).
+    """
+    n = y.shape[0]
+    p = problem[2]
+    lagged = p[L.VALVE_TIME_CONSTANT] > 0.0 and problem[1] != FIXED
+    lag_index = problem[12] + 2
+    K = np.empty((7, n))
+    work = np.empty((4, n))
+    signs = np.ones(2)
+    actuator = np.zeros(ACTUATOR_SIZE)
+    queue = np.zeros((QUEUE_SIZE, 2))
+    actuator[_DELAY] = delay
+    actuator[_DWELL] = dwell
+    actuator[_LAST_CHANGE] = -np.inf
+    switch_count[0] = 0
+    t_end = sample_times[sample_times.shape[0] - 1]
+    no_times = np.empty(0)
+    no_samples = np.empty((0, n))
+    mode = 0
+    if switching:
+        probe = y.copy()
+        if lagged and not given_valve:
+            probe[lag_index] = _initial_command(problem, y, 0)
+        probe_actuator = actuator.copy()
+        probe_switches = np.empty(0)
+        probe_count = np.zeros(1, np.int64)
+        status = _integrate(problem, False, 0.0, PROBE_TIME, probe, K, work, PROBE_TIME,
+                            signs, rtol, atol, h_max, no_times, no_samples, counters, max_steps,
+                            violation, probe_actuator, queue, probe_switches, probe_count)
+        if status != 0:
+            return 0, status
+        initial_signs(problem, 0.0, y, probe, signs)
+        mode = mode_of(signs)
+    actuator[_ACTUATED] = mode
+    actuator[_TARGET] = mode
+    if lagged and not given_valve:
+        y[lag_index] = _initial_command(problem, y, mode)
+    h = min(h_max, 1e-3)
+    status = _integrate(problem, switching, 0.0, t_end, y, K, work, h, signs, rtol, atol, h_max,
+                        sample_times, samples, counters, max_steps, violation, actuator, queue,
+                        switch_times, switch_count)
+    return mode, status
+
+
+@njit(cache=True)
+def _initial_command(problem, y, mode):
+    """The diameter the law commands in ``mode`` at (0, y) [m]."""
+    p = problem[2]
+    law = problem[1]
+    _, velocity = excitation_input(problem[7], 0.0, problem[8], problem[9], problem[10])
+    f1, f2 = switching_factors(law, y[problem[11]], _lower_velocity(problem, y, velocity),
+                               0.0, p[L.HYBRID_WEIGHT])
+    return commanded_diameter(law, mode, f1, f2, p[L.VALVE_DIAMETER], p[L.VALVE_D_MIN],
+                              p[L.VALVE_D_MAX])

@@ -1,0 +1,312 @@
+"""Time histories of many runs on the compiled engine, in blocks on all cores.
+
+:func:`simulate_blocks` packs a block of cases into flat arrays (as the
+steady-state engine does, :mod:`airsusp.engine.batch`, but for any
+excitation: sampled tables are padded per block and passed sliced to their
+own length), integrates the block with one compiled kernel (``numba.prange``
+over its runs, each run by one thread from its own data only, so the
+numbers do not depend on the thread count or on the other runs) and yields
+each run's :class:`~airsusp.result.SimulationResult` in order. Only the
+block in flight holds time histories: memory is bounded by the block size,
+not by the number of runs.
+
+The integration of one run is :func:`airsusp.engine.batch_history.run_history`
+(Dormand-Prince 5(4) with located switches and the valve's delay and
+dwell); the samples, inputs and valve diameters are those of the reference
+engine (:func:`airsusp.engine.reference.simulate_reference`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, fields
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from airsusp.engine.batch_history import (
+    STATUS_QUEUE_FULL,
+    STATUS_SWITCHES_FULL,
+    run_history,
+    sample_outputs,
+)
+from airsusp.engine.batch_integrator import COUNTERS, EVALUATIONS, make_problem
+from airsusp.engine.cases import Case
+from airsusp.engine.reference import max_step_for, simulate_reference, state_scales
+from airsusp.errors import ParameterError, PhysicalRangeError
+from airsusp.models.layout import PACKED_SIZE, pack_geometry, pack_parameters
+from airsusp.params import parameters_to_mapping
+from airsusp.result import SimulationResult
+
+__all__ = ["DEFAULT_RTOL", "sample_times_for", "simulate_blocks", "start_state", "state_names"]
+
+#: Default relative tolerance of the compiled time-domain engine [-]
+#: (absolute tolerances are it times each state's scale,
+#: :func:`~airsusp.engine.reference.state_scales`); its accuracy against the
+#: reference engine is in docs/performance.md.
+DEFAULT_RTOL = 1e-7
+_MAX_STATES = 7
+
+
+@dataclass
+class _Block:
+    """A block of cases as the kernel's arrays."""
+
+    models: np.ndarray
+    laws: np.ndarray
+    switching: np.ndarray
+    n_states: np.ndarray
+    velocity_index: np.ndarray
+    pressure_index: np.ndarray
+    params: np.ndarray
+    geometry_offsets: np.ndarray
+    heights: np.ndarray
+    volumes: np.ndarray
+    areas: np.ndarray
+    extrapolate: np.ndarray
+    kinds: np.ndarray
+    excitation_counts: np.ndarray
+    excitation: np.ndarray
+    initial: np.ndarray
+    given_valve: np.ndarray
+    lagged: np.ndarray
+    atol: np.ndarray
+    h_max: np.ndarray
+    delay: np.ndarray
+    dwell: np.ndarray
+
+
+def state_names(case: Case) -> tuple[str, ...]:
+    """The integrated states of a case: the model's, and a lagging valve's diameter."""
+    return case.model.state_names + (("valve_diameter",) if case.valve_lag > 0.0 else ())
+
+
+def start_state(case: Case, initial_state: np.ndarray | None) -> tuple[np.ndarray, bool]:
+    """The start state of a case and whether it gives the lagging valve's diameter.
+
+    Default static equilibrium (Eq. (21)); a model-size state with a lagging
+    valve starts the valve at its first command (the reference's rule).
+    """
+    names = state_names(case)
+    lag = case.valve_lag > 0.0
+    if initial_state is None:
+        y = case.model.initial_state(case.params)
+        return (np.append(y, 0.0) if lag else y), False
+    y = np.asarray(initial_state, dtype=float).copy()
+    given = y.size == len(names)
+    if lag and y.shape == (len(case.model.state_names),):
+        y = np.append(y, 0.0)
+    if y.shape != (len(names),):
+        raise ParameterError("initial_state", f"shape {y.shape}",
+                             f"{len(names)} values: " + ", ".join(names))
+    return y, given
+
+
+def _pack(cases: list[Case], starts: list[tuple[np.ndarray, bool]], rtol: float) -> _Block:
+    count = len(cases)
+    tables = [[np.ascontiguousarray(a, dtype=np.float64) for a in c.excitation.arrays()]
+              for c in cases]
+    geometries = [pack_geometry(c.params) for c in cases]
+    offsets = np.zeros(count + 1, dtype=np.int64)
+    for i, g in enumerate(geometries):
+        offsets[i + 1] = offsets[i] + g[0].size
+    longest = max(t[0].size for t in tables)
+    block = _Block(
+        models=np.array([c.model.code for c in cases], dtype=np.int64),
+        laws=np.array([c.controller.code for c in cases], dtype=np.int64),
+        switching=np.array([c.controller.switching for c in cases], dtype=np.bool_),
+        n_states=np.array([len(state_names(c)) for c in cases], dtype=np.int64),
+        velocity_index=np.array([c.model.body_velocity_index for c in cases], dtype=np.int64),
+        pressure_index=np.array([c.model.pressure_index for c in cases], dtype=np.int64),
+        params=np.array([pack_parameters(c.params) for c in cases]).reshape(count, PACKED_SIZE),
+        geometry_offsets=offsets,
+        heights=np.concatenate([g[0] for g in geometries]),
+        volumes=np.concatenate([g[1] for g in geometries]),
+        areas=np.concatenate([g[2] for g in geometries]),
+        extrapolate=np.array([g[3] for g in geometries], dtype=np.bool_),
+        kinds=np.array([int(c.excitation.kind) for c in cases], dtype=np.int64),
+        excitation_counts=np.array([t[0].size for t in tables], dtype=np.int64),
+        excitation=np.zeros((count, 3, longest)),
+        initial=np.zeros((count, _MAX_STATES)),
+        given_valve=np.array([given for _, given in starts], dtype=np.bool_),
+        lagged=np.array([c.valve_lag > 0.0 for c in cases], dtype=np.bool_),
+        atol=np.ones((count, _MAX_STATES)),
+        h_max=np.array([max_step_for(c.excitation) for c in cases]),
+        delay=np.array([c.valve_timing[0] for c in cases]),
+        dwell=np.array([c.valve_timing[1] for c in cases]),
+    )
+    for i, case in enumerate(cases):
+        n = block.n_states[i]
+        for r in range(3):
+            block.excitation[i, r, :tables[i][r].size] = tables[i][r]
+        block.initial[i, :n] = starts[i][0]
+        block.atol[i, :n] = rtol * state_scales(case)
+    return block
+
+
+def _kernel(models, laws, switching, n_states, velocity_index, pressure_index, params,
+            geometry_offsets, heights, volumes, areas, extrapolate, kinds, excitation_counts,
+            excitation, initial, given_valve, lagged, atol, h_max, delay, dwell, rtol, max_steps,
+            sample_times, samples, inputs, diameters, commanded, switch_times, switch_counts,
+            initial_modes, statuses, violation, evaluations):
+    """Every run of the block on its own thread (numba prange)."""
+    for i in prange(models.shape[0]):
+        n = n_states[i]
+        g0 = geometry_offsets[i]
+        g1 = geometry_offsets[i + 1]
+        m = excitation_counts[i]
+        problem = make_problem(models[i], laws[i], params[i], heights[g0:g1], volumes[g0:g1],
+                               areas[g0:g1], extrapolate[i], kinds[i],
+                               np.ascontiguousarray(excitation[i, 0, :m]),
+                               np.ascontiguousarray(excitation[i, 1, :m]),
+                               np.ascontiguousarray(excitation[i, 2, :m]),
+                               velocity_index[i], pressure_index[i])
+        y = initial[i, :n].copy()
+        counters = np.zeros(COUNTERS, np.int64)
+        count = np.zeros(1, np.int64)
+        run_samples = samples[i, :, :n]
+        mode, status = run_history(problem, switching[i], y, sample_times, rtol,
+                                   np.ascontiguousarray(atol[i, :n]), h_max[i], max_steps,
+                                   delay[i], dwell[i], given_valve[i], run_samples,
+                                   switch_times[i], count, violation[i, :n + 1], counters)
+        switch_counts[i] = count[0]
+        initial_modes[i] = mode
+        statuses[i] = status
+        evaluations[i] = counters[EVALUATIONS]
+        if status == 0:
+            sample_outputs(problem, sample_times, run_samples, mode,
+                           switch_times[i, :count[0]], switching[i], lagged[i], inputs[i],
+                           diameters[i], commanded[i])
+
+
+_COMPILED: list = []
+
+
+def _compiled():
+    """The block kernel, compiled (or loaded from the cache) on first use."""
+    if not _COMPILED:
+        _COMPILED.append(njit(parallel=True, cache=True, nogil=True)(_kernel))
+    return _COMPILED[0]
+
+
+def _switch_capacity(duration: float) -> int:
+    """Actuations a run may record before it is rerun with a larger buffer [-]."""
+    return int(256 + 200.0 * duration)
+
+
+def _run_block(cases: list[Case], starts: list, duration: float, sample_times: np.ndarray,
+               rtol: float, capacity: int) -> list[SimulationResult | PhysicalRangeError]:
+    """Integrate one block; return each run's result or error, in order."""
+    block = _pack(cases, starts, rtol)
+    count = len(cases)
+    width = int(block.n_states.max())
+    n_samples = sample_times.size
+    samples = np.empty((count, n_samples, width))
+    inputs = np.empty((count, n_samples, 2))
+    diameters = np.empty((count, n_samples))
+    commanded = np.empty((count, n_samples))
+    switch_times = np.empty((count, capacity))
+    switch_counts = np.zeros(count, np.int64)
+    initial_modes = np.zeros(count, np.int64)
+    statuses = np.zeros(count, np.int64)
+    violation = np.zeros((count, _MAX_STATES + 1))
+    evaluations = np.zeros(count, np.int64)
+    max_steps = int(5_000_000 + 200_000 * duration)
+    kernel = _compiled()
+    kernel(*(getattr(block, f.name) for f in fields(_Block)), rtol, max_steps, sample_times,
+           samples, inputs, diameters, commanded, switch_times, switch_counts, initial_modes,
+           statuses, violation, evaluations)
+    out: list[SimulationResult | PhysicalRangeError] = []
+    for i, case in enumerate(cases):
+        status = int(statuses[i])
+        names = state_names(case)
+        n = len(names)
+        if status == STATUS_SWITCHES_FULL:
+            out.append(_run_block([case], [starts[i]], duration, sample_times, rtol,
+                                  capacity * 8)[0])
+            continue
+        if status == STATUS_QUEUE_FULL:
+            out.append(_reference(case, duration, sample_times, starts[i]))
+            continue
+        if status != 0:
+            out.append(PhysicalRangeError.from_status(
+                status, float(violation[i, 0]),
+                dict(zip(names, violation[i, 1:n + 1].tolist(), strict=True))))
+            continue
+        extras = {}
+        if block.lagged[i]:
+            extras["commanded_valve_diameter"] = commanded[i].copy()
+        model_names = case.model.state_names
+        out.append(SimulationResult(
+            sample_times.copy(), {name: samples[i, :, k].copy()
+                                  for k, name in enumerate(model_names)},
+            inputs[i, :, 0].copy(), inputs[i, :, 1].copy(), diameters[i].copy(),
+            switch_times[i, :switch_counts[i]].copy(), parameters_to_mapping(case.params),
+            case.model.name, case.controller.name, extras=extras))
+    return out
+
+
+def _reference(case: Case, duration: float, sample_times: np.ndarray, start
+               ) -> SimulationResult | PhysicalRangeError:
+    """One run on the scipy reference engine (a command queue that overflowed)."""
+    y, given = start
+    try:
+        return simulate_reference(case, duration, _rate_of(sample_times), 1e-9, "DOP853",
+                                  y if given else y[:len(case.model.state_names)])
+    except PhysicalRangeError as exc:
+        return exc
+
+
+def _rate_of(sample_times: np.ndarray) -> float:
+    return (sample_times.size - 1) / sample_times[-1] if sample_times.size > 1 else 1.0
+
+
+def sample_times_for(duration: float, sample_rate: float) -> np.ndarray:
+    """Output times ``k / sample_rate`` up to ``duration`` (the reference's grid) [s]."""
+    count = int(np.floor(duration * sample_rate + 1e-9)) + 1
+    return np.arange(count) / sample_rate
+
+
+def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
+                    rtol: float = DEFAULT_RTOL, block_size: int | None = None,
+                    initial_states: Iterable[np.ndarray | None] | None = None,
+                    ) -> Iterator[SimulationResult | PhysicalRangeError]:
+    """Time histories of many cases on the compiled engine, one block at a time.
+
+    Parameters
+    ----------
+    cases : iterable of Case
+        Runs (any excitation, valve law and model); consumed lazily, one
+        block at a time.
+    duration : float
+        Simulated time of each run [s].
+    sample_rate : float
+        Output samples per second [Hz].
+    rtol : float
+        Relative tolerance [-] (absolute: rtol times each state's scale).
+    block_size : int, optional
+        Runs per kernel call; default 12 per thread.
+    initial_states : iterable of ndarray or None, optional
+        Start state of each run (None: static equilibrium).
+
+    Yields
+    ------
+    SimulationResult or PhysicalRangeError
+        Each run's history, or the error that stopped it, in case order.
+    """
+    size = block_size or 12 * numba.get_num_threads()
+    times = sample_times_for(duration, sample_rate)
+    starts_iter = iter(initial_states) if initial_states is not None else None
+    pending: list[Case] = []
+    starts: list = []
+    for case in cases:
+        given = next(starts_iter) if starts_iter is not None else None
+        pending.append(case)
+        starts.append(start_state(case, given))
+        if len(pending) == size:
+            yield from _run_block(pending, starts, duration, times, rtol,
+                                  _switch_capacity(duration))
+            pending, starts = [], []
+    if pending:
+        yield from _run_block(pending, starts, duration, times, rtol, _switch_capacity(duration))
