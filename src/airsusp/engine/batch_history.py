@@ -267,16 +267,27 @@ def _integrate(problem, switching, t, t_end, y, K, work, h, signs, rtol, atol, h
 def _collapse(problem, t, y, y_new, mode, violation):
     """A step that shrank to the rounding level: name the reason.
 
-    The state the step reached is checked against the physical range (a
-    collapsing air-spring volume drives the pressure rate to infinity: the
-    step shrinks without end while the stages stay, just, in range); if it
-    is in range the run stops with a non-finite state.
+    A collapsing air-spring volume drives the pressure rate to infinity, so
+    the steps shrink without end while every stage stays, just, in range.
+    The state is therefore extrapolated along its rate over 1 ns ... 10 ms:
+    the first extrapolation that leaves the physical range names the
+    reason (the volume, area or pressure), at the time and state reached;
+    if none does, the run stops with a non-finite state.
     """
-    scratch = np.empty(y.shape[0])
-    status = derivative(problem, t, y_new, scratch, mode)
-    if status != 0:
-        record_violation(violation, t, y_new)
-        return status
+    n = y.shape[0]
+    rate = np.empty(n)
+    ahead = np.empty(n)
+    scratch = np.empty(n)
+    if derivative(problem, t, y, rate, mode) == 0:
+        span = 1e-9
+        while span <= 1e-2:
+            for i in range(n):
+                ahead[i] = y[i] + span * rate[i]
+            status = derivative(problem, t + span, ahead, scratch, mode)
+            if status != 0 and status != STATUS_NONFINITE:
+                record_violation(violation, t, y)
+                return status
+            span *= 10.0
     record_violation(violation, t, y)
     return STATUS_NONFINITE
 

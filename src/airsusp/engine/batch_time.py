@@ -45,7 +45,7 @@ __all__ = ["DEFAULT_RTOL", "sample_times_for", "simulate_blocks", "start_state",
 #: (absolute tolerances are it times each state's scale,
 #: :func:`~airsusp.engine.reference.state_scales`); its accuracy against the
 #: reference engine is in docs/performance.md.
-DEFAULT_RTOL = 1e-7
+DEFAULT_RTOL = 1e-8
 _MAX_STATES = 7
 
 
