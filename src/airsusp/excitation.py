@@ -342,7 +342,7 @@ def highest_frequency(excitation) -> float | None:
     Parameters
     ----------
     excitation : Sine, Multisine or Sampled
-        The input.
+        The input (displacement [m]).
 
     Returns
     -------

@@ -51,7 +51,7 @@ def check_time_options(excitation, duration: float, sample_rate: float,
     Parameters
     ----------
     excitation : Sine, Multisine or Sampled
-        The input.
+        The input (displacement [m]).
     duration : float
         Simulated time [s], finite and > 0.
     sample_rate : float
