@@ -24,6 +24,9 @@ first call compiles or loads the kernels and is not timed):
    each), quarter2, direct law, on the threads numba has (2 here), each
    history reduced to its rms body displacement and dropped; peak RSS of the
    process. The reference figure is the per-run time of workload 1.
+
+CPU times (``*_cpu_s``, all threads of the process) are printed beside the
+wall times: on a shared machine they show what the work costs.
 """
 
 from __future__ import annotations
@@ -76,11 +79,14 @@ def _simulate_workload(params, skip_reference: bool) -> dict:
     road = parse_road("iso8608:C", SPEED, DURATION)
     simulate(params, road, DURATION, model="quarter2")
     runs = []
+    cpu = []
     for _ in range(3):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         simulate(params, road, DURATION, model="quarter2")
         runs.append(time.perf_counter() - start)
-    figures = {"first_call_s": first, "end_to_end_s": end_to_end, "run_s": min(runs)}
+        cpu.append(time.process_time() - start_cpu)
+    figures = {"first_call_s": first, "end_to_end_s": end_to_end, "run_s": min(runs),
+               "run_cpu_s": min(cpu)}
     if not skip_reference:
         _say("reference engine: 60 s of road ...")
         start = time.perf_counter()
@@ -100,14 +106,15 @@ def _compare_cases(params, road) -> list[Case]:
 def _compare_workload(params, reference_duration: float) -> dict:
     road = parse_road("iso8608:C", SPEED, DURATION)
     cases = _compare_cases(params, road)
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     failed = sum(1 for _, r in simulate_many(cases, DURATION) if isinstance(r, Exception))
     wall = time.perf_counter() - start
+    cpu = time.process_time() - start_cpu
     short = parse_road("iso8608:C", SPEED, reference_duration)
     start = time.perf_counter()
     list(simulate_many(_compare_cases(params, short), reference_duration, engine="reference"))
     reference = time.perf_counter() - start
-    return {"runs": len(cases), "failed_runs": failed, "wall_s": wall,
+    return {"runs": len(cases), "failed_runs": failed, "wall_s": wall, "cpu_s": cpu,
             "reference_duration_s": reference_duration, "reference_wall_s": reference,
             "speedup_vs_reference": (reference / reference_duration) / (wall / DURATION)}
 
@@ -118,15 +125,16 @@ def _monte_carlo(params, runs: int) -> dict:
             yield Case(params, parse_road("iso8608:C", SPEED, DURATION, seed=seed), "direct",
                        "quarter2")
 
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     rms = []
     for _, result in simulate_many(cases(), DURATION):
         if not isinstance(result, Exception):
             z = result.states["body_displacement"]
             rms.append(float(np.sqrt(np.mean(z * z))))
     wall = time.perf_counter() - start
+    cpu = time.process_time() - start_cpu
     return {"runs": runs, "finished": len(rms), "threads": numba.get_num_threads(),
-            "wall_s": wall, "per_run_s": wall / runs,
+            "wall_s": wall, "cpu_s": cpu, "per_run_s": wall / runs,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
 
 

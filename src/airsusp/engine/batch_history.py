@@ -31,13 +31,13 @@ from numba import njit
 
 from airsusp.control import CHATTER_COUNT, FIXED, commanded_diameter, switching_factors
 from airsusp.engine.batch_integrator import (
+    COLLAPSED,
     EVALUATIONS,
+    FAILED,
     PROBE_TIME,
-    REJECTED,
-    STEPS,
-    _error_norm,
+    RETRY,
     _lower_velocity,
-    _step,
+    attempt_step,
     begin,
     count_rapid_switch,
     dense_coefficients,
@@ -49,10 +49,8 @@ from airsusp.engine.batch_integrator import (
     pi_step,
     polynomial_point,
     record_violation,
-    rejected_step,
     simultaneous,
     switch_in_step,
-    trial_step,
 )
 from airsusp.errors import STATUS_CHATTER, STATUS_NONFINITE
 from airsusp.excitation import excitation_input
@@ -79,11 +77,10 @@ _COUNT = 6
 ACTUATOR_SIZE = 7
 
 _SAFETY = 0.9
-_ALPHA = 0.2 - 0.75 * 0.04
+_ALPHA = 0.2 - 0.75 * 0.04  # PI controller, as batch_integrator's
 _BETA = 0.04
 _MIN_FACTOR = 0.2
 _MAX_FACTOR = 10.0
-_REJECT_FACTOR = 0.2
 
 
 @njit(cache=True)
@@ -181,27 +178,16 @@ def _integrate(problem, switching, t, t_end, y, K, work, h, signs, rtol, atol, h
                 if status != 0:
                     return status
         t_stop = min(t_end, _next_event(actuator, queue)) if switching else t_end
-        h, h_try, last, status = trial_step(h, h_max, t, t_stop, steps, max_steps, y, violation)
-        if status != 0:
-            return status
+        outcome, h, h_try, last, err, status = attempt_step(
+            problem, t, h, h_max, t_stop, steps, max_steps, y, K, y_new, stage, mode, rtol, atol,
+            counters, violation)
         steps += 1
-        status = _step(problem, t, h_try, y, K, y_new, stage, mode)
-        counters[EVALUATIONS] += 6
-        if status != 0:
-            counters[REJECTED] += 1
-            if h_try <= 1e-13 * max(1.0, abs(t)):
-                record_violation(violation, t + h_try, stage)
-                return status
-            h = _REJECT_FACTOR * h_try
+        if outcome == FAILED:
+            return status
+        if outcome == COLLAPSED:
+            return _collapse(problem, t, y, mode, violation)
+        if outcome == RETRY:
             continue
-        err = _error_norm(y, y_new, K, h_try, rtol, atol)
-        if not err <= 1.0:
-            counters[REJECTED] += 1
-            h = rejected_step(err, h_try, _ALPHA, _SAFETY, _MIN_FACTOR, _REJECT_FACTOR)
-            if h <= 1e-13 * max(1.0, abs(t)):
-                return _collapse(problem, t, y, y_new, mode, violation)
-            continue
-        counters[STEPS] += 1
         h_next, previous_error = pi_step(err, previous_error, h_try, _ALPHA, _BETA, _SAFETY,
                                          _MIN_FACTOR, _MAX_FACTOR)
         if last and h_next < h:
@@ -264,7 +250,7 @@ def _integrate(problem, switching, t, t_end, y, K, work, h, signs, rtol, atol, h
 
 
 @njit(cache=True)
-def _collapse(problem, t, y, y_new, mode, violation):
+def _collapse(problem, t, y, mode, violation):
     """A step that shrank to the rounding level: name the reason.
 
     A collapsing air-spring volume drives the pressure rate to infinity, so

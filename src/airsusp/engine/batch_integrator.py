@@ -57,6 +57,7 @@ __all__ = [
     "MODEL_FUNCTIONS",
     "PROBLEM_TYPE",
     "advance",
+    "attempt_step",
     "count_rapid_switch",
     "simultaneous",
     "derivative",
@@ -563,6 +564,47 @@ def register_switch(signs, which, theta_switch, theta_second, t_switch, h, mode,
     return count_rapid_switch(t_switch, last_switch, rapid)
 
 
+#: Outcomes of :func:`attempt_step`.
+ACCEPTED = 0
+RETRY = 1
+FAILED = 2
+COLLAPSED = 3
+
+
+@njit(cache=True, no_cpython_wrapper=True)
+def attempt_step(problem, t, h, h_max, t_end, steps, max_steps, y, K, y_new, stage, mode, rtol,
+                 atol, counters, violation):
+    """One Dormand-Prince attempt from (t, y) towards t_end, with its step control.
+
+    Returns (outcome, h, h_try, last, err, status). ``ACCEPTED``: ``y_new``
+    holds the step of length h_try (to t_end exactly if ``last``) of error
+    norm err, h is the capped proposal; ``RETRY``: rejected, try again with
+    h; ``FAILED``: the run stops with ``status`` (recorded in ``violation``);
+    ``COLLAPSED``: the error kept the step shrinking to the rounding level
+    (the caller names the reason).
+    """
+    h, h_try, last, status = trial_step(h, h_max, t, t_end, steps, max_steps, y, violation)
+    if status != 0:
+        return FAILED, h, h_try, last, 0.0, status
+    status = _step(problem, t, h_try, y, K, y_new, stage, mode)
+    counters[EVALUATIONS] += 6
+    if status != 0:
+        counters[REJECTED] += 1
+        if h_try <= 1e-13 * max(1.0, abs(t)):
+            record_violation(violation, t + h_try, stage)
+            return FAILED, h_try, h_try, last, 0.0, status
+        return RETRY, _REJECT_FACTOR * h_try, h_try, last, 0.0, 0
+    err = _error_norm(y, y_new, K, h_try, rtol, atol)
+    if not err <= 1.0:
+        counters[REJECTED] += 1
+        h = rejected_step(err, h_try, _ALPHA, _SAFETY, _MIN_FACTOR, _REJECT_FACTOR)
+        if h <= 1e-13 * max(1.0, abs(t)):
+            return COLLAPSED, h, h_try, last, err, STATUS_NONFINITE
+        return RETRY, h, h_try, last, err, 0
+    counters[STEPS] += 1
+    return ACCEPTED, h, h_try, last, err, 0
+
+
 @njit(cache=True, no_cpython_wrapper=True)
 def advance(problem, switching, fresh, t, t_end, y, K, work, h, signs, rtol, atol, h_max,
             sample_times, samples, next_sample, counters, max_steps, violation):
@@ -639,28 +681,17 @@ def advance(problem, switching, fresh, t, t_end, y, K, work, h, signs, rtol, ato
     n_samples = sample_times.shape[0]
     steps = 0
     while t < t_end:
-        h, h_try, last, status = trial_step(h, h_max, t, t_end, steps, max_steps, y, violation)
-        if status != 0:
-            return t, h, next_sample, status
+        outcome, h, h_try, last, err, status = attempt_step(
+            problem, t, h, h_max, t_end, steps, max_steps, y, K, y_new, stage, mode, rtol, atol,
+            counters, violation)
         steps += 1
-        status = _step(problem, t, h_try, y, K, y_new, stage, mode)
-        counters[EVALUATIONS] += 6
-        if status != 0:
-            counters[REJECTED] += 1
-            if h_try <= 1e-13 * max(1.0, abs(t)):
-                record_violation(violation, t + h_try, stage)
-                return t, h_try, next_sample, status
-            h = _REJECT_FACTOR * h_try
+        if outcome == FAILED:
+            return t, h, next_sample, status
+        if outcome == COLLAPSED:
+            record_violation(violation, t, y)
+            return t, h, next_sample, STATUS_NONFINITE
+        if outcome == RETRY:
             continue
-        err = _error_norm(y, y_new, K, h_try, rtol, atol)
-        if not err <= 1.0:
-            counters[REJECTED] += 1
-            h = rejected_step(err, h_try, _ALPHA, _SAFETY, _MIN_FACTOR, _REJECT_FACTOR)
-            if h <= 1e-13 * max(1.0, abs(t)):
-                record_violation(violation, t, y)
-                return t, h, next_sample, STATUS_NONFINITE
-            continue
-        counters[STEPS] += 1
         h_next, previous_error = pi_step(err, previous_error, h_try, _ALPHA, _BETA, _SAFETY,
                                          _MIN_FACTOR, _MAX_FACTOR)
         if last and h_next < h:

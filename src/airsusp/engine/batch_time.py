@@ -196,8 +196,12 @@ def _switch_capacity(duration: float) -> int:
 
 
 def _run_block(cases: list[Case], starts: list, duration: float, sample_times: np.ndarray,
-               rtol: float, capacity: int) -> list[SimulationResult | PhysicalRangeError]:
-    """Integrate one block; return each run's result or error, in order."""
+               rtol: float, capacity: int) -> Iterator[SimulationResult | PhysicalRangeError]:
+    """Integrate one block; yield each run's result or error, in order.
+
+    Each result is copied out of the block's arrays only when it is taken,
+    so the block's histories are held once (plus the result in hand).
+    """
     block = _pack(cases, starts, rtol)
     count = len(cases)
     width = int(block.n_states.max())
@@ -217,34 +221,32 @@ def _run_block(cases: list[Case], starts: list, duration: float, sample_times: n
     kernel(*(getattr(block, f.name) for f in fields(_Block)), rtol, max_steps, sample_times,
            samples, inputs, diameters, commanded, switch_times, switch_counts, initial_modes,
            statuses, violation, evaluations)
-    out: list[SimulationResult | PhysicalRangeError] = []
     for i, case in enumerate(cases):
         status = int(statuses[i])
         names = state_names(case)
         n = len(names)
         if status == STATUS_SWITCHES_FULL:
-            out.append(_run_block([case], [starts[i]], duration, sample_times, rtol,
-                                  capacity * 8)[0])
+            yield from _run_block([case], [starts[i]], duration, sample_times, rtol,
+                                  capacity * 8)
             continue
         if status == STATUS_QUEUE_FULL:
-            out.append(_reference(case, duration, sample_times, starts[i]))
+            yield _reference(case, duration, sample_times, starts[i])
             continue
         if status != 0:
-            out.append(PhysicalRangeError.from_status(
+            yield PhysicalRangeError.from_status(
                 status, float(violation[i, 0]),
-                dict(zip(names, violation[i, 1:n + 1].tolist(), strict=True))))
+                dict(zip(names, violation[i, 1:n + 1].tolist(), strict=True)))
             continue
         extras = {}
         if block.lagged[i]:
             extras["commanded_valve_diameter"] = commanded[i].copy()
         model_names = case.model.state_names
-        out.append(SimulationResult(
+        yield SimulationResult(
             sample_times.copy(), {name: samples[i, :, k].copy()
                                   for k, name in enumerate(model_names)},
             inputs[i, :, 0].copy(), inputs[i, :, 1].copy(), diameters[i].copy(),
             switch_times[i, :switch_counts[i]].copy(), parameters_to_mapping(case.params),
-            case.model.name, case.controller.name, extras=extras))
-    return out
+            case.model.name, case.controller.name, extras=extras)
 
 
 def _reference(case: Case, duration: float, sample_times: np.ndarray, start
