@@ -33,15 +33,15 @@ D. Cebon, Handbook of Vehicle-Road Interaction, Swets & Zeitlinger, 1999
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from airsusp.analysis.dissipation import throttling_power
+from airsusp.analysis.sample_outputs import sample_outputs
 from airsusp.errors import ParameterError
-from airsusp.geometry import geometry_from_mapping
-from airsusp.models import get_model
-from airsusp.models.layout import pack_geometry, pack_parameters
 from airsusp.params import Parameters
 
 __all__ = [
@@ -56,9 +56,11 @@ __all__ = [
     "compare_controllers",
     "crest_factor",
     "iso2631_weighting",
+    "law_plan",
     "maximum_transient_vibration_value",
     "rms",
     "switching_law_groups",
+    "travel_exceedance",
     "vibration_dose_value",
     "weighted_acceleration",
     "weighting_sos",
@@ -167,6 +169,13 @@ def weighting_sos(sample_rate: float, curve: str = "Wk") -> np.ndarray:
         raise ParameterError("sample_rate", sample_rate, "a finite rate > 0 [Hz]") from None
     if not (math.isfinite(rate) and rate > 0):
         raise ParameterError("sample_rate", sample_rate, "a finite rate > 0 [Hz]")
+    _curve(curve)
+    return np.array(_sections(rate, curve))
+
+
+@functools.lru_cache(maxsize=32)
+def _sections(rate: float, curve: str) -> tuple[tuple[float, ...], ...]:
+    """The weighting's sections at one rate (cached: a study weights thousands of runs)."""
     from scipy import signal  # imported here: scipy.signal costs 0.3 s at import
 
     sections = []
@@ -175,8 +184,8 @@ def weighting_sos(sample_rate: float, curve: str = "Wk") -> np.ndarray:
         b = np.pad(b, (3 - b.size, 0)) if b.size < 3 else b
         a = np.pad(a, (3 - a.size, 0)) if a.size < 3 else a
         b, a = b / a[0], a / a[0]
-        sections.append(np.concatenate([b, a]))
-    return np.array(sections)
+        sections.append(tuple(float(v) for v in np.concatenate([b, a])))
+    return tuple(sections)
 
 
 def _uniform_rate(time: np.ndarray) -> float:
@@ -322,17 +331,12 @@ def maximum_transient_vibration_value(values, time, integration_time: float = 1.
     return float(math.sqrt(max(windows.max(), 0.0)))
 
 
-def _parameters_from_mapping(mapping: dict) -> Parameters:
-    data = dict(mapping)
-    geometry = geometry_from_mapping(data.pop("geometry"))
-    return Parameters(**data, geometry=geometry)
-
-
 def body_acceleration(result) -> np.ndarray:
     """Sprung-mass acceleration z'' at each sample of a run [m/s^2].
 
     Evaluated from the model's right-hand side at the stored states, inputs
-    and valve openings (exact, no numerical differentiation).
+    and valve openings (exact, no numerical differentiation; one compiled
+    pass, :func:`airsusp.analysis.sample_outputs.sample_outputs`).
 
     Parameters
     ----------
@@ -344,19 +348,7 @@ def body_acceleration(result) -> np.ndarray:
     ndarray
         z'' [m/s^2].
     """
-    spec = get_model(result.model)
-    params = _parameters_from_mapping(result.parameters)
-    packed = pack_parameters(params)
-    geometry = pack_geometry(params)
-    states = np.column_stack([result.states[name] for name in spec.state_names])
-    derivative = np.empty(states.shape[1])
-    out = np.empty(states.shape[0])
-    index = spec.body_velocity_index
-    for i in range(states.shape[0]):
-        spec.rhs(states[i], derivative, packed, *geometry, float(result.valve_diameter[i]),
-                 float(result.input_displacement[i]), float(result.input_velocity[i]))
-        out[i] = derivative[index]
-    return out
+    return sample_outputs(result)[0]
 
 
 #: Unit of each field of :class:`ComfortMetrics`.
@@ -374,6 +366,11 @@ COMFORT_UNITS: dict[str, str] = {
     "dynamic_load_coefficient": "-",
     "valve_switches": "-",
     "switch_rate": "1/s",
+    "travel_limit": "m",
+    "travel_exceedance": "-",
+    "travel_exceedances": "-",
+    "mean_orifice_power": "W",
+    "peak_orifice_power": "W",
 }
 
 
@@ -409,6 +406,21 @@ class ComfortMetrics:
         Number of valve switches in the evaluated span [-].
     switch_rate : float
         Valve switches per second [1/s].
+    travel_limit : float or None
+        Suspension-travel limit the exceedance is counted against [m]
+        (None: not asked for).
+    travel_exceedance : float or None
+        Fraction of the evaluated time with ``|z - z_l| > travel_limit`` [-]
+        (the fraction of the uniform samples; None without a limit).
+    travel_exceedances : int or None
+        Number of excursions beyond the limit: entries of ``|z - z_l|`` into
+        ``> travel_limit`` (a span that starts beyond it counts once) [-].
+    mean_orifice_power : float
+        Time mean of the power the orifice flow dissipates,
+        ``|m_dot| R T_e ln(P_u/P_d)`` [W]
+        (:func:`airsusp.analysis.dissipation.throttling_power`).
+    peak_orifice_power : float
+        Its largest value over the evaluated span [W].
     """
 
     weighting: str
@@ -424,6 +436,11 @@ class ComfortMetrics:
     dynamic_load_coefficient: float | None
     valve_switches: int
     switch_rate: float
+    travel_limit: float | None = None
+    travel_exceedance: float | None = None
+    travel_exceedances: int | None = None
+    mean_orifice_power: float = 0.0
+    peak_orifice_power: float = 0.0
 
     units = COMFORT_UNITS
 
@@ -432,7 +449,32 @@ class ComfortMetrics:
         return asdict(self)
 
 
-def comfort_metrics(result, start: float = 0.0, curve: str = "Wk") -> ComfortMetrics:
+def travel_exceedance(travel, limit: float) -> tuple[float, int]:
+    """Fraction of samples and number of excursions with ``|travel| > limit``.
+
+    Parameters
+    ----------
+    travel : array
+        Suspension travel z - z_l at uniform samples [m].
+    limit : float
+        Travel limit [m], > 0.
+
+    Returns
+    -------
+    (float, int)
+        Fraction of the samples beyond the limit [-] (the fraction of time,
+        to one sample interval), and the number of excursions: entries into
+        ``|travel| > limit``, a record starting beyond it counting once [-].
+    """
+    beyond = np.abs(np.asarray(travel, dtype=float)) > float(limit)
+    if beyond.size == 0:
+        return 0.0, 0
+    entries = int(np.count_nonzero(beyond[1:] & ~beyond[:-1])) + int(beyond[0])
+    return float(np.count_nonzero(beyond)) / beyond.size, entries
+
+
+def comfort_metrics(result, start: float = 0.0, curve: str = "Wk",
+                    travel_limit: float | None = None) -> ComfortMetrics:
     """Comfort, suspension travel, tyre load and switching figures of a run.
 
     The body acceleration (from the model, :func:`body_acceleration`) is
@@ -444,6 +486,8 @@ def comfort_metrics(result, start: float = 0.0, curve: str = "Wk") -> ComfortMet
         travel  = z - z_l  (z_l: base in 1-DOF, wheel in 2-DOF)
         F_tyre  = k_t (z_r - z_u) + c_t (z_r' - z_u')       dynamic tyre force (2-DOF)
         DLC     = rms(F_tyre) / ((M + m_u) g)               Cebon (1999)
+        P_orif  = |m_dot| R T_e ln(P_u / P_d)               orifice throttling power
+        exceedance = fraction of samples with |z - z_l| > travel_limit
 
     Parameters
     ----------
@@ -454,6 +498,8 @@ def comfort_metrics(result, start: float = 0.0, curve: str = "Wk") -> ComfortMet
     curve : str
         ISO 2631-1 weighting of the body acceleration, ``"Wk"`` (vertical,
         default) or ``"Wd"``.
+    travel_limit : float, optional
+        Suspension-travel limit [m], > 0, for the exceedance figures.
 
     Returns
     -------
@@ -464,7 +510,10 @@ def comfort_metrics(result, start: float = 0.0, curve: str = "Wk") -> ComfortMet
     t0 = float(start)
     if not (math.isfinite(t0) and 0 <= t0 < time[-1] - 1.0 / rate):
         raise ParameterError("start", start, f">= 0 and < the run's end {time[-1]:g} [s]")
-    acceleration = body_acceleration(result)
+    if travel_limit is not None and not (isinstance(travel_limit, int | float)
+                                         and math.isfinite(travel_limit) and travel_limit > 0):
+        raise ParameterError("travel_limit", travel_limit, "a finite travel > 0 [m]")
+    acceleration, mass_flow = sample_outputs(result)
     weighted = weighted_acceleration(acceleration, rate, curve)
     keep = time >= t0 - 1e-9 / rate
     t = time[keep]
@@ -486,6 +535,12 @@ def comfort_metrics(result, start: float = 0.0, curve: str = "Wk") -> ComfortMet
     count = int(np.count_nonzero((switches >= t[0]) & (switches <= t[-1])))
     span = float(t[-1] - t[0])
     aw = weighted[keep]
+    power = throttling_power(mass_flow[keep], result.states["spring_pressure"][keep],
+                             result.states["reservoir_pressure"][keep],
+                             result.parameters["gas_constant"], result.parameters["temperature"])
+    exceedance = exceedances = None
+    if travel_limit is not None:
+        exceedance, exceedances = travel_exceedance(travel, travel_limit)
     return ComfortMetrics(
         weighting=curve,
         duration=span,
@@ -500,6 +555,11 @@ def comfort_metrics(result, start: float = 0.0, curve: str = "Wk") -> ComfortMet
         dynamic_load_coefficient=load_coefficient,
         valve_switches=count,
         switch_rate=count / span,
+        travel_limit=None if travel_limit is None else float(travel_limit),
+        travel_exceedance=exceedance,
+        travel_exceedances=exceedances,
+        mean_orifice_power=_integral(power, t) / span,
+        peak_orifice_power=float(np.max(power)),
     )
 
 
@@ -549,12 +609,63 @@ def switching_law_groups() -> list[tuple[str, ...]]:
     return [tuple(names) for names in groups.values()]
 
 
+def law_plan(model: str = "quarter2", laws: list[str] | None = None,
+             valve_diameters=DEFAULT_VALVES) -> list[tuple[str, str, float | None]]:
+    """The runs of a controller comparison: (label, valve law, fixed diameter [m] or None).
+
+    Parameters
+    ----------
+    model : str
+        ``quarter2`` or ``quarter1``.
+    laws : list of str, optional
+        Switching laws to run (default: all, aliases run once: ``direct/skyhook``;
+        with ``quarter1`` groundhook is left out, since a base-excited body has
+        no wheel to hook to the ground: its factor ``-z0'`` is the prescribed
+        base velocity, identically zero on a flat stretch).
+    valve_diameters : sequence of float
+        Fixed-valve diameters [m] run as passive references (labels in mm:
+        ``fixed 10 mm``).
+
+    Returns
+    -------
+    list of (str, str, float or None)
+        Switching laws first, then the fixed valves in the given order.
+    """
+    from airsusp.control import get_controller
+
+    groups = switching_law_groups()
+    if laws is None and model == "quarter1":
+        groups = [g for g in groups if "groundhook" not in g]
+    if laws is not None:
+        chosen = [get_controller(name).name for name in laws]
+        groups = [tuple(n for n in g if n in chosen) or g for g in groups
+                  if any(n in chosen for n in g)]
+    plan: list[tuple[str, str, float | None]] = [("/".join(g), g[0], None) for g in groups]
+    for diameter in valve_diameters:
+        try:
+            d = float(diameter)
+        except (TypeError, ValueError):
+            raise ParameterError("valve_diameters", diameter, "diameters >= 0 [m]") from None
+        if not (math.isfinite(d) and d >= 0):
+            raise ParameterError("valve_diameters", diameter, "diameters >= 0 [m]")
+        plan.append((f"fixed {d * 1e3:g} mm", "fixed", d))
+    labels = [label for label, _, _ in plan]
+    if len(set(labels)) != len(labels):
+        raise ParameterError("valve_diameters", list(valve_diameters), "distinct diameters")
+    return plan
+
+
 def compare_controllers(params: Parameters, excitation, duration: float,
                         model: str = "quarter2", laws: list[str] | None = None,
                         valve_diameters=DEFAULT_VALVES, start: float = 0.0,
                         sample_rate: float = 1000.0, rtol: float = 1e-6,
-                        progress=None) -> list[ComparisonRun]:
+                        progress=None, engine: str = "batch",
+                        travel_limit: float | None = None) -> list[ComparisonRun]:
     """Run every valve law and a set of passive fixed valves on the same input.
+
+    All runs go to :func:`airsusp.engine.timedomain.simulate_many` at once
+    (any excitation; for roads, ``airsusp compare`` and the road studies,
+    :mod:`airsusp.studies.road_runner`, do the same over grids).
 
     Parameters
     ----------
@@ -567,10 +678,7 @@ def compare_controllers(params: Parameters, excitation, duration: float,
     model : str
         ``quarter2`` (default) or ``quarter1``.
     laws : list of str, optional
-        Switching laws to run (default: all, aliases run once: ``direct/skyhook``;
-        with ``quarter1`` groundhook is left out, since a base-excited body has
-        no wheel to hook to the ground: its factor ``-z0'`` is the prescribed
-        base velocity, identically zero on a flat stretch).
+        Switching laws to run (:func:`law_plan`).
     valve_diameters : sequence of float
         Fixed-valve diameters [m] run as passive references.
     start : float
@@ -578,45 +686,37 @@ def compare_controllers(params: Parameters, excitation, duration: float,
     sample_rate : float
         Output samples per second [Hz].
     rtol : float
-        Relative tolerance of the reference solver [-].
+        Relative tolerance of the integrator [-].
     progress : callable, optional
         Called with each finished run's label.
+    engine : str
+        Time-domain engine, ``batch`` or ``reference``.
+    travel_limit : float, optional
+        Suspension-travel limit for the exceedance figures [m].
 
     Returns
     -------
     list of ComparisonRun
         Switching laws first, then the fixed valves in the given order.
     """
-    from airsusp.control import get_controller
-    from airsusp.errors import ChatteringError, PhysicalRangeError
-    from airsusp.simulation import simulate
+    from airsusp.engine.cases import Case
+    from airsusp.engine.timedomain import simulate_many
+    from airsusp.errors import ChatteringError
 
-    groups = switching_law_groups()
-    if laws is None and model == "quarter1":
-        groups = [g for g in groups if "groundhook" not in g]
-    if laws is not None:
-        chosen = [get_controller(name).name for name in laws]
-        groups = [tuple(n for n in g if n in chosen) or g for g in groups
-                  if any(n in chosen for n in g)]
-    plan: list[tuple[str, str, Parameters, float | None]] = []
-    for names in groups:
-        plan.append(("/".join(names), names[0], params, None))
-    for diameter in valve_diameters:
-        d = float(diameter)
-        if not (math.isfinite(d) and d >= 0):
-            raise ParameterError("valve_diameters", diameter, "diameters >= 0 [m]")
-        plan.append((f"fixed {d * 1e3:g} mm", "fixed", params.replace(valve_diameter=d), d))
+    plan = law_plan(model, laws, valve_diameters)
+    cases = [Case(params if d is None else params.replace(valve_diameter=d), excitation,
+                  controller, model) for _, controller, d in plan]
     runs = []
-    for label, controller, run_params, diameter in plan:
-        try:
-            result = simulate(run_params, excitation, duration, controller=controller,
-                              model=model, sample_rate=sample_rate, rtol=rtol)
+    for index, result in simulate_many(cases, duration, sample_rate, engine=engine,
+                                       rtol=rtol):
+        label, controller, diameter = plan[index]
+        if isinstance(result, Exception):
+            runs.append(ComparisonRun(label, controller, diameter, None, str(result),
+                                      isinstance(result, ChatteringError)))
+        else:
             runs.append(ComparisonRun(label, controller, diameter,
-                                      comfort_metrics(result, start=start)))
-        except ChatteringError as exc:
-            runs.append(ComparisonRun(label, controller, diameter, None, str(exc), True))
-        except PhysicalRangeError as exc:
-            runs.append(ComparisonRun(label, controller, diameter, None, str(exc)))
+                                      comfort_metrics(result, start=start,
+                                                      travel_limit=travel_limit)))
         if progress is not None:
             progress(label)
     return runs

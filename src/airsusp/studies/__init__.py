@@ -1,4 +1,5 @@
-"""Studies: grids of runs (parameters x frequencies x valve laws), the paper's included.
+"""Studies: grids of runs (parameters x frequencies x valve laws), the paper's included,
+and road studies (roads x speeds x seeds x valve laws, in the time domain).
 
 The paper's parametric studies and control comparison (Khettou et al. 2015,
 Figures 4-9) are study TOML files shipped here; :func:`sweep` runs any study,
@@ -13,6 +14,8 @@ from airsusp._lazy import lazy_exports
 # (airsusp.studies.spec) do not need xarray or the engines.
 if TYPE_CHECKING:
     from airsusp.studies.output import combine_results, study_csv, study_variable
+    from airsusp.studies.road_runner import run_road_study
+    from airsusp.studies.road_spec import RoadStudy
     from airsusp.studies.runner import count_runs, run_studies, study_cases, sweep
     from airsusp.studies.spec import (
         DISPLAY_UNITS,
@@ -29,6 +32,7 @@ if TYPE_CHECKING:
 __all__ = [
     "DISPLAY_UNITS",
     "PAPER_STUDIES",
+    "RoadStudy",
     "Study",
     "SweepAxis",
     "available_studies",
@@ -36,6 +40,7 @@ __all__ = [
     "count_runs",
     "load_study",
     "paper_studies",
+    "run_road_study",
     "run_studies",
     "shipped_study_text",
     "study_cases",

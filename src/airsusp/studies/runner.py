@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable, Sequence
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -165,6 +165,10 @@ def run_studies(studies: Sequence[Study], engine: str | None = None,
         with units, the base parameter set and the study TOML.
     """
     names = [s.name for s in studies]
+    for study in studies:
+        if not isinstance(study, Study):
+            raise ParameterError("studies", study.name, "frequency studies (run a road "
+                                 "study with sweep())")
     if len(set(names)) != len(names):
         raise ParameterError("study.name", names, "distinct study names")
     all_cases: list[Case] = []
@@ -181,21 +185,23 @@ def run_studies(studies: Sequence[Study], engine: str | None = None,
             for study, (a, b, c) in zip(studies, slices, strict=True)}
 
 
-def sweep(study: Study | str | Path, points: int | None = None, engine: str | None = None,
+def sweep(study: Any, points: int | None = None, engine: str | None = None,
           options: SteadyOptions | None = None,
           progress: Callable[[int], None] | None = None) -> xr.Dataset:
-    """Run one study grid (any parameters x frequencies x valve laws).
+    """Run one study: a frequency grid (parameters x frequencies x valve laws) or a road study.
 
     Parameters
     ----------
-    study : Study, str or Path
-        A :class:`Study`, a study TOML file, or a shipped study's name
-        (``fig4_stiffness`` ...).
+    study : Study, RoadStudy, str or Path
+        A :class:`Study`, a :class:`~airsusp.studies.road_spec.RoadStudy`, a
+        study TOML file, or a shipped study's name (``fig4_stiffness``,
+        ``road_controllers`` ...).
     points : int, optional
         Replace the stepped-sine grid by this many log-spaced frequencies over
-        the same range.
+        the same range (frequency studies only).
     engine : str, optional
-        Engine name (default: the fastest available).
+        Engine name (default: the fastest available; for a road study
+        ``batch`` or ``reference``).
     options : SteadyOptions, optional
         Steady-state options.
     progress : callable, optional
@@ -206,7 +212,9 @@ def sweep(study: Study | str | Path, points: int | None = None, engine: str | No
     xarray.Dataset
         ``H`` and ``period_multiple`` over the grid dimensions and
         ``frequency`` [Hz], the multisine results, the refined resonances;
-        see :func:`run_studies`.
+        see :func:`run_studies`. For a road study, the figures of every run
+        and their mean and 95 % confidence interval over seeds
+        (:func:`airsusp.studies.road_runner.run_road_study`).
 
     Examples
     --------
@@ -217,8 +225,18 @@ def sweep(study: Study | str | Path, points: int | None = None, engine: str | No
     >>> ds = airsusp.sweep(study)                     # doctest: +SKIP
     >>> ds["H"].sel(spring_stiffness=45e3)            # doctest: +SKIP
     """
-    if not isinstance(study, Study):
+    from airsusp.studies.road_spec import RoadStudy
+
+    if not isinstance(study, Study | RoadStudy):
         study = load_study(study)
+    if isinstance(study, RoadStudy):
+        if points is not None or options is not None:
+            raise ParameterError("points" if points is not None else "options",
+                                 points if points is not None else options,
+                                 "None for a road study (time-domain runs)")
+        from airsusp.studies.road_runner import run_road_study
+
+        return run_road_study(study, engine, progress)
     if points is not None:
         study = study.with_points(points)
     return run_studies([study], engine, options, progress)[study.name]

@@ -94,12 +94,15 @@ PAPER_STUDIES = ("fig4_stiffness", "fig5_damping", "fig6_pressure", "fig7_proces
 _NAME_PATTERN = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
 _TABLE_KEYS: dict[str, tuple[str, ...]] = {
-    "study": ("name", "title", "paper_figure", "description", "base", "model"),
+    "study": ("kind", "name", "title", "paper_figure", "description", "base", "model"),
     "control": ("controller", "fixed_valve_at_d_max"),
     "frequency": ("min", "max", "points", "values"),
     "excitation": ("amplitude", "multisine"),
 }
 _SWEEP_KEYS = ("parameter", "values", "legend_unit")
+#: Study kinds: ``frequency`` (stepped sine and multisine, :class:`Study`) and
+#: ``road`` (time-domain runs on roads, :class:`airsusp.studies.road_spec.RoadStudy`).
+STUDY_KINDS = ("frequency", "road")
 
 
 @dataclass(frozen=True)
@@ -370,8 +373,27 @@ def _frequency_grid(table: dict[str, Any]) -> tuple[float, ...]:
     return tuple(float(f) for f in grid)
 
 
-def study_from_mapping(document: dict[str, Any], source: str = "") -> Study:
-    """Build a :class:`Study` from a parsed TOML document (see module docstring).
+def _sweep_axes(document: dict[str, Any]) -> tuple[SweepAxis, ...]:
+    """The ``[[sweep]]`` tables of a study document."""
+    sweeps = document.get("sweep", [])
+    if not isinstance(sweeps, list):
+        raise ParameterError("sweep", sweeps, "an array of tables [[sweep]]")
+    axes = []
+    for entry in sweeps:
+        entry = _check_keys(entry, _SWEEP_KEYS, "sweep")
+        if "parameter" not in entry or "values" not in entry:
+            raise ParameterError("sweep", entry, "parameter = \"...\" and values = [...]")
+        axes.append(SweepAxis(entry["parameter"], entry["values"],
+                              _text(entry, "legend_unit", "sweep")))
+    return tuple(axes)
+
+
+def study_from_mapping(document: dict[str, Any], source: str = "") -> Any:
+    """Build a study from a parsed TOML document (see module docstring).
+
+    ``[study] kind = "road"`` gives a road study
+    (:func:`airsusp.studies.road_spec.road_study_from_mapping`); the default
+    kind, ``frequency``, a :class:`Study`.
 
     Parameters
     ----------
@@ -382,10 +404,18 @@ def study_from_mapping(document: dict[str, Any], source: str = "") -> Study:
 
     Returns
     -------
-    Study
+    Study or RoadStudy
         The validated study. Any unknown or invalid key raises
         :class:`ParameterError` naming it (``table.key``).
     """
+    header = document.get("study", {})
+    kind = header.get("kind", "frequency") if isinstance(header, dict) else "frequency"
+    if kind not in STUDY_KINDS:
+        raise ParameterError("study.kind", kind, "one of " + ", ".join(STUDY_KINDS))
+    if kind == "road":
+        from airsusp.studies.road_spec import road_study_from_mapping
+
+        return road_study_from_mapping(document, source)
     for key in document:
         if key not in ("study", "parameters", "geometry", "sweep", "control", "frequency",
                        "excitation"):
@@ -400,16 +430,7 @@ def study_from_mapping(document: dict[str, Any], source: str = "") -> Study:
     control = _check_keys(document.get("control", {}), _TABLE_KEYS["control"], "control")
     excitation = _check_keys(document.get("excitation", {}), _TABLE_KEYS["excitation"],
                              "excitation")
-    sweeps = document.get("sweep", [])
-    if not isinstance(sweeps, list):
-        raise ParameterError("sweep", sweeps, "an array of tables [[sweep]]")
-    axes = []
-    for entry in sweeps:
-        entry = _check_keys(entry, _SWEEP_KEYS, "sweep")
-        if "parameter" not in entry or "values" not in entry:
-            raise ParameterError("sweep", entry, "parameter = \"...\" and values = [...]")
-        axes.append(SweepAxis(entry["parameter"], entry["values"],
-                              _text(entry, "legend_unit", "sweep")))
+    axes = _sweep_axes(document)
     controller = control.get("controller", "fixed")
     if isinstance(controller, list):
         controller = tuple(controller)
@@ -417,7 +438,7 @@ def study_from_mapping(document: dict[str, Any], source: str = "") -> Study:
         raise ParameterError("control.controller", controller, "a valve law or a list")
     return Study(
         name=study["name"],
-        axes=tuple(axes),
+        axes=axes,
         frequency=_frequency_grid(document.get("frequency", {})),
         base=_base_parameters(document, study),
         controller=controller,
@@ -453,8 +474,8 @@ def shipped_study_text(name: str) -> str:
     return (resources.files("airsusp") / "studies" / f"{name}.toml").read_text()
 
 
-def load_study(study: str | Path) -> Study:
-    """Load a study from a TOML file, or a shipped study by name.
+def load_study(study: str | Path) -> Any:
+    """Load a study (frequency or road kind) from a TOML file, or a shipped study by name.
 
     Parameters
     ----------
@@ -464,7 +485,7 @@ def load_study(study: str | Path) -> Study:
 
     Returns
     -------
-    Study
+    Study or RoadStudy
     """
     path = Path(study)
     if path.suffix == ".toml" or path.exists():

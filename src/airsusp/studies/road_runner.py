@@ -1,0 +1,251 @@
+"""Run a road study: every run to the time-domain engine at once, each reduced as it comes.
+
+All runs of a :class:`~airsusp.studies.road_spec.RoadStudy` go to
+:func:`airsusp.engine.timedomain.simulate_many` in one call (so a compiled
+engine integrates them together); each time history is reduced to its
+figures (:func:`airsusp.analysis.comfort.comfort_metrics`) as it is yielded
+and dropped, so memory is bounded by the engine's block, not by the run
+count. The roads are built on demand and shared by the laws run on them.
+
+The result is an :class:`xarray.Dataset` over (``road``, ``speed``, swept
+parameters, ``law``, ``seed``) with one variable per figure, the failed runs
+(``failed``, ``failure``) and, per law, the mean over the seeds and its 95 %
+Student-t confidence interval (:mod:`airsusp.analysis.statistics`).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from collections.abc import Callable, Sequence
+
+import numpy as np
+import xarray as xr
+
+from airsusp.analysis.comfort import comfort_metrics
+from airsusp.analysis.statistics import mean_confidence_interval
+from airsusp.engine.cases import Case
+from airsusp.errors import ChatteringError
+from airsusp.params import PARAMETER_UNITS, parameters_to_mapping
+from airsusp.roads import parse_road
+from airsusp.studies.road_spec import RoadStudy
+
+__all__ = ["CONFIDENCE_LEVEL", "ROAD_METRICS", "RoadCases", "failures", "road_dataset",
+           "run_road_study", "studies_of"]
+
+#: Confidence level of the intervals over seeds [-].
+CONFIDENCE_LEVEL = 0.95
+
+#: Figures of each run: name -> (unit, description). Names as in ComfortMetrics.
+ROAD_METRICS: dict[str, tuple[str, str]] = {
+    "weighted_rms_acceleration": ("m/s^2", "a_w: r.m.s. of the ISO 2631-1 Wk-weighted body "
+                                  "acceleration (ISO 2631-1 Eq. 1)"),
+    "rms_acceleration": ("m/s^2", "r.m.s. unweighted body acceleration"),
+    "vibration_dose_value": ("m/s^1.75", "VDV of the weighted acceleration (ISO 2631-1 "
+                             "Eq. 8)"),
+    "maximum_transient_vibration_value": ("m/s^2", "MTVV: largest 1 s running r.m.s. of "
+                                          "the weighted acceleration (ISO 2631-1 Eqs. 5, 6)"),
+    "crest_factor": ("1", "peak over r.m.s. of the weighted acceleration"),
+    "rms_suspension_travel": ("m", "r.m.s. suspension travel z - z_l"),
+    "peak_suspension_travel": ("m", "largest |z - z_l|"),
+    "travel_exceedance": ("1", "fraction of the evaluated time with |z - z_l| > "
+                          "travel_limit"),
+    "travel_exceedances": ("1", "number of excursions of |z - z_l| beyond travel_limit"),
+    "rms_dynamic_tyre_load": ("N", "r.m.s. dynamic tyre force (2-DOF; NaN for quarter1)"),
+    "dynamic_load_coefficient": ("1", "DLC: r.m.s. dynamic tyre force / ((M + m_u) g) "
+                                 "(Cebon 1999; NaN for quarter1)"),
+    "valve_switches": ("1", "valve switches in the evaluated span"),
+    "switch_rate": ("1/s", "valve switches per second"),
+    "mean_orifice_power": ("W", "time mean of the power the orifice flow dissipates, "
+                           "|m_dot| R T_e ln(P_u/P_d)"),
+    "peak_orifice_power": ("W", "largest orifice dissipation power"),
+}
+
+
+class RoadCases(Sequence):
+    """The cases of a road study, built on demand, in run order.
+
+    Run order: road, speed, seed, parameter point, law (fastest), so that the
+    runs sharing a road are neighbours and the road is built once for them
+    (a small cache). ``index(i)`` is the run's position in the Dataset.
+    """
+
+    def __init__(self, study: RoadStudy) -> None:
+        self.study = study
+        self._plan = study.plan()
+        self._points = [params for _, params in study.parameter_points()]
+        self._shape = (len(study.roads), len(study.speeds), study.seeds, len(self._points),
+                       len(self._plan))
+
+    def __len__(self) -> int:
+        return int(np.prod(self._shape, dtype=int))
+
+    def grid_index(self, i: int) -> tuple[int, ...]:
+        """Index of run ``i`` in the Dataset's (road, speed, *parameters, law, seed)."""
+        road, speed, seed, point, law = np.unravel_index(i, self._shape)
+        point_index = np.unravel_index(point, self.study.shape[2:-2]) if self.study.axes \
+            else ()
+        return (int(road), int(speed), *(int(k) for k in point_index), int(law), int(seed))
+
+    @functools.lru_cache(maxsize=4)  # noqa: B019 (one instance per study run)
+    def road(self, road: int, speed: int, seed: int):
+        """The road input of (road, speed, seed) indices."""
+        study = self.study
+        return parse_road(study.roads[road], study.speeds[speed], study.duration,
+                          seed=study.seed_values[seed])
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        if not -len(self) <= i < len(self):
+            raise IndexError(i)
+        i = i % len(self)
+        road, speed, seed, point, law = (int(k) for k in np.unravel_index(i, self._shape))
+        _, controller, diameter = self._plan[law]
+        params = self._points[point]
+        if diameter is not None:
+            params = params.replace(valve_diameter=diameter)
+        return Case(params, self.road(road, speed, seed), controller, self.study.model)
+
+
+def _coords(study: RoadStudy) -> dict[str, tuple]:
+    plan = study.plan()
+    coords: dict[str, tuple] = {
+        "road": ("road", np.array(study.roads, dtype=str),
+                 {"description": "road, airsusp.roads.ROAD_SYNTAX (iso8608:CLASS: ISO 8608 "
+                  "random road)"}),
+        "speed": ("speed", np.array(study.speeds), {"units": "m/s",
+                                                   "long_name": "vehicle speed"}),
+    }
+    for axis in study.axes:
+        values = np.array(axis.values, dtype=str if isinstance(axis.values[0], str) else float)
+        coords[axis.parameter] = (axis.parameter, values,
+                                  {"units": axis.unit,
+                                   "long_name": PARAMETER_UNITS[axis.parameter][1]})
+    coords["law"] = ("law", np.array([label for label, _, _ in plan], dtype=str),
+                     {"description": "valve law (aliases joined by '/') or passive fixed "
+                      "valve"})
+    coords["controller"] = ("law", np.array([name for _, name, _ in plan], dtype=str),
+                            {"description": "valve law simulated"})
+    coords["valve_diameter"] = ("law", np.array([np.nan if d is None else d
+                                                 for _, _, d in plan]),
+                                {"units": "m", "long_name": "fixed-valve diameter (NaN: "
+                                 "a switching law)"})
+    coords["seed"] = ("seed", np.array(study.seed_values, dtype=np.int64),
+                      {"description": "seed of the random road phases"})
+    return coords
+
+
+def run_road_study(study: RoadStudy, engine: str | None = None,
+                   progress: Callable[[int], None] | None = None) -> xr.Dataset:
+    """Run a road study and reduce every run to its figures.
+
+    Parameters
+    ----------
+    study : RoadStudy
+        The grid.
+    engine : str, optional
+        Time-domain engine, ``batch`` (default) or ``reference``.
+    progress : callable, optional
+        Called with the number of runs finished since its last call.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims (``road``, ``speed``, swept parameters, ``law``, ``seed``): one
+        variable per figure of :data:`ROAD_METRICS` (NaN where the run failed),
+        ``failed`` (bool), ``failure`` (the reason, "" if none), ``chattered``;
+        over every dim but ``seed``: ``<figure>_mean``, ``<figure>_ci_low``,
+        ``<figure>_ci_high`` (95 % Student-t interval of the mean over the seeds
+        that did not fail) and ``valid_seeds``.
+    """
+    from airsusp.engine.timedomain import simulate_many
+
+    cases = RoadCases(study)
+    shape = study.shape
+    values = {name: np.full(shape, np.nan) for name in ROAD_METRICS}
+    failed = np.zeros(shape, dtype=bool)
+    chattered = np.zeros(shape, dtype=bool)
+    failure = np.full(shape, "", dtype=object)
+    for index, result in simulate_many(cases, study.duration, study.sample_rate,
+                                       engine=engine or "batch", rtol=study.rtol,
+                                       progress=progress):
+        where = cases.grid_index(index)
+        if isinstance(result, Exception):
+            failed[where] = True
+            chattered[where] = isinstance(result, ChatteringError)
+            failure[where] = str(result)
+            continue
+        metrics = comfort_metrics(result, start=study.start, travel_limit=study.travel_limit)
+        for name in ROAD_METRICS:
+            value = getattr(metrics, name)
+            values[name][where] = np.nan if value is None else value
+    return road_dataset(study, values, failed, chattered, failure, engine or "batch")
+
+
+def road_dataset(study: RoadStudy, values: dict[str, np.ndarray], failed: np.ndarray,
+                 chattered: np.ndarray, failure: np.ndarray, engine: str) -> xr.Dataset:
+    """Label the per-run figures and add the statistics over seeds (see :func:`run_road_study`)."""
+    dims = list(study.dims)
+    variables: dict[str, tuple] = {}
+    for name, (unit, description) in ROAD_METRICS.items():
+        variables[name] = (dims, values[name], {"units": unit, "long_name": description})
+        interval = mean_confidence_interval(values[name], axis=-1, level=CONFIDENCE_LEVEL)
+        for suffix, data, what in (("mean", interval.mean, "mean over seeds"),
+                                   ("ci_low", interval.low, "lower 95 % confidence limit "
+                                    "of the mean over seeds (Student t)"),
+                                   ("ci_high", interval.high, "upper 95 % confidence limit "
+                                    "of the mean over seeds (Student t)")):
+            variables[f"{name}_{suffix}"] = (dims[:-1], data, {"units": unit,
+                                                               "long_name": f"{name}, {what}"})
+    variables["valid_seeds"] = (dims[:-1], (~failed).sum(axis=-1).astype(np.int64),
+                                {"units": "1", "long_name": "seeds whose run did not fail"})
+    variables["failed"] = (dims, failed, {"long_name": "the run stopped: it left the "
+                                          "physical range or the ideal valve chattered"})
+    variables["chattered"] = (dims, chattered, {"long_name": "the run stopped because the "
+                                                "ideal valve chatters (sliding mode)"})
+    variables["failure"] = (dims, failure.astype(str), {"long_name": "why the run failed "
+                                                        "(empty: it did not)"})
+    dataset = xr.Dataset(variables, coords=_coords(study))
+    dataset.attrs.update({
+        "study": study.name,
+        "kind": "road",
+        "title": study.title,
+        "description": study.description,
+        "model": study.model,
+        "duration_s": study.duration,
+        "start_s": study.start,
+        "sample_rate_hz": study.sample_rate,
+        "travel_limit_m": study.travel_limit,
+        "rtol": study.rtol,
+        "engine": engine,
+        "confidence_level": CONFIDENCE_LEVEL,
+        "swept_parameters": json.dumps([a.parameter for a in study.axes]),
+        "parameters": json.dumps(parameters_to_mapping(study.base)),
+        "parameters_note": "base parameter set (SI); each run changes only the swept "
+                           "parameters and, for a fixed valve, valve_diameter (coordinates)",
+        "conventions": "SI units; metrics over time >= start_s; statistics over the seeds "
+                       "that did not fail",
+        "study_toml": study.source,
+    })
+    return dataset
+
+
+def failures(dataset: xr.Dataset) -> list[str]:
+    """One line per failed run: its coordinates and the reason."""
+    lines = []
+    stacked = dataset["failed"]
+    for index in zip(*np.nonzero(stacked.values), strict=True):
+        labels = []
+        for dim, i in zip(stacked.dims, index, strict=True):
+            value = dataset[dim].values[i]
+            labels.append(f"{dim}={value:g}" if isinstance(value, float | np.floating)
+                          else f"{dim}={value}")
+        lines.append(", ".join(labels) + ": " + str(dataset["failure"].values[index]))
+    return lines
+
+
+def studies_of(studies: Sequence) -> tuple[list, list[RoadStudy]]:
+    """Split a list of studies into frequency studies and road studies."""
+    roads = [s for s in studies if isinstance(s, RoadStudy)]
+    return [s for s in studies if not isinstance(s, RoadStudy)], roads
