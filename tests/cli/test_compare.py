@@ -17,7 +17,7 @@ def test_compare_random_road_end_to_end(tmp_path, capsys, paper):
     out = tmp_path / "cmp"
     code, stdout, err = run_cli(["compare", "--road", "iso8608:C", "--speed", "20",
                                  "--duration", "2", "--model", "quarter2", "--seed", "5",
-                                 "--valves", "0,20", "--sample-rate", "500",
+                                 "--valves", "0,0.02", "--sample-rate", "500",
                                  "--out", str(out)], capsys)
     assert code == 0, err
     laws = ["/".join(group) for group in switching_law_groups()]
@@ -53,7 +53,7 @@ def test_compare_random_road_end_to_end(tmp_path, capsys, paper):
 
 def test_compare_bump_on_quarter1_json(tmp_path, capsys):
     code, stdout, _ = run_cli(["compare", "--road", "bump:cosine:0.03:0.5", "--speed", "10",
-                               "--duration", "2", "--model", "quarter1", "--valves", "10",
+                               "--duration", "2", "--model", "quarter1", "--valves", "0.01",
                                "--out", str(tmp_path), "--json"], capsys)
     assert code == 0
     payload = json.loads(stdout)
@@ -66,7 +66,7 @@ def test_compare_bump_on_quarter1_json(tmp_path, capsys):
 def test_compare_reports_a_run_that_leaves_the_physical_range(tmp_path, capsys):
     # A 0.3 m step on the 0.24 m high spring of the 1-DOF model bottoms it out.
     code, stdout, err = run_cli(["compare", "--road", "step:0.3:0.3", "--speed", "10",
-                                 "--duration", "1", "--model", "quarter1", "--valves", "20",
+                                 "--duration", "1", "--model", "quarter1", "--valves", "0.02",
                                  "--out", str(tmp_path)], capsys)
     assert code == 1
     assert "failed" in stdout and "physical range" in err

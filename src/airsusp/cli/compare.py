@@ -1,7 +1,12 @@
 """``airsusp compare``: every valve law and passive fixed valves on the same road.
 
-Prints a table (comfort, suspension travel, tyre load, valve switches) and
-writes ``compare.csv``, ``compare.json`` and ``compare.png`` into ``--out``.
+A front-end over a road study with one road, one speed and one seed
+(:class:`airsusp.studies.road_spec.RoadStudy`, run by
+:func:`airsusp.studies.road_runner.run_road_study`). Prints a table
+(comfort, suspension travel, tyre load, valve switches, orifice power; a
+failed law is named with its reason) and writes ``compare.csv``,
+``compare.json`` and ``compare.png`` into ``--out``. Valve diameters in SI
+metres.
 Road syntax: :data:`airsusp.roads.ROAD_SYNTAX`.
 """
 
@@ -14,7 +19,7 @@ from pathlib import Path
 
 import typer
 
-from airsusp.analysis.comfort import COMFORT_UNITS, compare_controllers
+from airsusp.analysis.comfort import COMFORT_UNITS
 from airsusp.cli.app import app
 from airsusp.cli.common import (
     CONFIG_OPTION,
@@ -29,44 +34,146 @@ from airsusp.cli.common import (
 from airsusp.errors import ParameterError
 from airsusp.models import MODELS
 from airsusp.params import parameters_to_mapping
-from airsusp.roads import ROAD_SYNTAX, parse_road
+from airsusp.roads import ROAD_SYNTAX
+from airsusp.studies.road_spec import RoadStudy
 
-__all__ = ["compare_command", "comparison_payload", "plot_comparison"]
+__all__ = ["compare_command", "comparison_payload", "comparison_study", "plot_comparison"]
 
 FIELDS = [name for name in COMFORT_UNITS if name != "weighting"]
+#: Integer figures (stored as floats in the study Dataset).
+_COUNTS = ("valve_switches", "travel_exceedances")
+#: RoadStudy field -> compare option, for error messages.
+_OPTION_NAMES = {"sample_rate": "sample-rate", "travel_limit": "travel-limit",
+                 "first_seed": "seed", "valve_diameters": "valves"}
 
 
 def _valves(text: str) -> list[float]:
-    allowed = "comma-separated diameters >= 0 [mm], e.g. 0,5,10,20,40"
+    allowed = "comma-separated diameters >= 0 [m], e.g. 0,0.005,0.01,0.02,0.04"
     if not text.strip():
         return []
-    return [parse_number("valves", item, allowed, minimum=0.0, strict_minimum=False) / 1e3
+    return [parse_number("valves", item, allowed, minimum=0.0, strict_minimum=False)
             for item in text.split(",")]
 
 
-def comparison_payload(runs, road: str, speed: float, duration: float, seed: int,
+def comparison_study(params, road: str, speed: float, duration: float, seed: int, model: str,
+                     valves: list[float], start: float, sample_rate: float, rtol: float,
+                     travel_limit: float) -> RoadStudy:
+    """The road study ``airsusp compare`` runs: one road, one speed, one seed, every law.
+
+    Parameters
+    ----------
+    params : Parameters
+        Parameter set.
+    road : str
+        Road (:data:`airsusp.roads.ROAD_SYNTAX`).
+    speed : float
+        Vehicle speed [m/s].
+    duration : float
+        Simulated time [s].
+    seed : int
+        Seed of a random road.
+    model : str
+        ``quarter2`` or ``quarter1``.
+    valves : list of float
+        Passive fixed-valve diameters [m].
+    start : float
+        Start of the evaluated span [s].
+    sample_rate : float
+        Output samples per second [Hz].
+    rtol : float
+        Integrator tolerance [-].
+    travel_limit : float
+        Suspension-travel limit [m].
+
+    Returns
+    -------
+    RoadStudy
+    """
+    try:
+        return RoadStudy("compare", roads=(road,), speeds=(speed,), seeds=1, first_seed=seed,
+                         duration=duration, start=start, sample_rate=sample_rate,
+                         travel_limit=travel_limit, laws=None, valves=tuple(valves),
+                         base=params, model=model, rtol=rtol,
+                         title=f"{road} at {speed:g} m/s")
+    except ParameterError as exc:
+        if exc.name in _OPTION_NAMES:
+            raise ParameterError(_OPTION_NAMES[exc.name], exc.value, exc.allowed) from None
+        raise
+
+
+def comparison_payload(dataset, road: str, speed: float, duration: float, seed: int,
                        model: str, start: float, rtol: float, params) -> dict:
-    """The JSON document of ``airsusp compare`` (SI units, listed in ``units``)."""
+    """The JSON document of ``airsusp compare`` (SI units, listed in ``units``).
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        The one-seed road study (:func:`airsusp.studies.road_runner.run_road_study`).
+    road : str
+        Road.
+    speed : float
+        Vehicle speed [m/s].
+    duration : float
+        Simulated time [s].
+    seed : int
+        Road seed.
+    model : str
+        Model name.
+    start : float
+        Start of the evaluated span [s].
+    rtol : float
+        Integrator tolerance [-].
+    params : Parameters
+        Parameter set.
+
+    Returns
+    -------
+    dict
+        ``runs``: one row per law (``run``, ``controller``, ``valve_diameter_m``,
+        ``error``, ``chattered`` and every figure of :data:`COMFORT_UNITS`).
+    """
+    point = dataset.isel(road=0, speed=0, seed=0)
     rows = []
-    for run in runs:
-        row = {"run": run.label, "controller": run.controller,
-               "valve_diameter_m": run.valve_diameter, "error": run.error,
-               "chattered": run.chattered}
-        metrics = run.metrics.as_dict() if run.metrics else {}
-        row.update({name: metrics.get(name) for name in COMFORT_UNITS})
+    for i, label in enumerate(point["law"].values):
+        law = point.isel(law=i)
+        diameter = float(law["valve_diameter"].values)
+        error = str(law["failure"].values) or None
+        row = {"run": str(label), "controller": str(law["controller"].values),
+               "valve_diameter_m": None if math.isnan(diameter) else diameter,
+               "error": error, "chattered": bool(law["chattered"].values)}
+        for name in COMFORT_UNITS:
+            if error:
+                row[name] = None
+            elif name == "weighting":
+                row[name] = "Wk"
+            elif name == "duration":
+                row[name] = duration - start
+            elif name == "travel_limit":
+                row[name] = dataset.attrs["travel_limit_m"]
+            else:
+                value = float(law[name].values)
+                row[name] = None if math.isnan(value) else (
+                    int(value) if name in _COUNTS else value)
         rows.append(row)
     return {"road": road, "speed_m_s": speed, "duration_s": duration, "seed": seed,
-            "model": model, "start_s": start, "rtol": rtol, "units": COMFORT_UNITS,
+            "model": model, "start_s": start, "rtol": rtol,
+            "travel_limit_m": dataset.attrs["travel_limit_m"],
+            "engine": dataset.attrs["engine"], "units": COMFORT_UNITS,
             "runs": rows, "parameters": parameters_to_mapping(params)}
+
+
+def _failure_kind(row: dict) -> str:
+    return "chatters" if row["chattered"] else "left the physical range"
 
 
 def _table(payload: dict) -> str:
     header = (f"{'run':<22} {'a_w [m/s2]':>11} {'VDV [m/s1.75]':>13} {'crest':>6} "
-              f"{'travel rms [mm]':>15} {'tyre rms [N]':>12} {'DLC [-]':>8} {'switches':>8}")
+              f"{'travel rms [mm]':>15} {'tyre rms [N]':>12} {'DLC [-]':>8} {'switches':>8} "
+              f"{'P_orifice [W]':>13}")
     lines = [header, "-" * len(header)]
     for row in payload["runs"]:
         if row["error"]:
-            lines.append(f"{row['run']:<22} failed: {row['error']}")
+            lines.append(f"{row['run']:<22} failed, {_failure_kind(row)}: {row['error']}")
             continue
         tyre = row["rms_dynamic_tyre_load"]
         dlc = row["dynamic_load_coefficient"]
@@ -75,7 +182,8 @@ def _table(payload: dict) -> str:
             f"{row['vibration_dose_value']:>13.4f} {row['crest_factor']:>6.2f} "
             f"{row['rms_suspension_travel'] * 1e3:>15.3f} "
             f"{'-' if tyre is None else f'{tyre:.1f}':>12} "
-            f"{'-' if dlc is None else f'{dlc:.4f}':>8} {row['valve_switches']:>8d}")
+            f"{'-' if dlc is None else f'{dlc:.4f}':>8} {row['valve_switches']:>8d} "
+            f"{row['mean_orifice_power']:>13.1f}")
     return "\n".join(lines)
 
 
@@ -108,7 +216,7 @@ def plot_comparison(payload: dict):
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    rows = [r for r in payload["runs"] if not r["error"]]
+    rows = payload["runs"]
     labels = [r["run"] for r in rows]
     panels = [("weighted_rms_acceleration", 1.0, "a_w (ISO 2631-1 Wk) [m/s^2]"),
               ("rms_suspension_travel", 1e3, "r.m.s. suspension travel [mm]"),
@@ -119,15 +227,21 @@ def plot_comparison(payload: dict):
         values = [r[name] * scale if r[name] is not None else math.nan for r in rows]
         colours = ["tab:orange" if r["valve_diameter_m"] is None else "tab:blue" for r in rows]
         ax.bar(range(len(rows)), values, color=colours)
+        for i, row in enumerate(rows):
+            if row["error"]:  # a failed law is named where its bar would be
+                ax.text(i, 0.0, f" {row['run']}: {_failure_kind(row)}", rotation=90,
+                        ha="center", va="bottom", fontsize=7, color="tab:red",
+                        transform=ax.get_xaxis_transform())
         ax.set_xticks(range(len(rows)), labels, rotation=40, ha="right", fontsize=8)
         ax.set_title(title, fontsize=9)
         ax.grid(True, axis="y", alpha=0.3)
-        if all(math.isnan(v) for v in values):
+        if all(math.isnan(v) for v, r in zip(values, rows, strict=True) if not r["error"]):
             ax.text(0.5, 0.5, "not defined for this model", transform=ax.transAxes,
                     ha="center")
+    failed = [f"{r['run']} ({_failure_kind(r)})" for r in rows if r["error"]]
     fig.suptitle(f"{payload['model']}, road {payload['road']} at {payload['speed_m_s']:g} m/s, "
-                 f"{payload['duration_s']:g} s (orange: switching laws, blue: fixed valves)",
-                 fontsize=9)
+                 f"{payload['duration_s']:g} s (orange: switching laws, blue: fixed valves)"
+                 + ("\nfailed: " + ", ".join(failed) if failed else ""), fontsize=9)
     fig.tight_layout()
     return fig, axes
 
@@ -139,47 +253,67 @@ def compare_command(
     set_: list[str] | None = SET_OPTION,
     road: str = typer.Option("iso8608:C", "--road", help="Road: " + ROAD_SYNTAX + "."),
     speed: str = typer.Option("20", "--speed", metavar="M/S", help="Vehicle speed [m/s]."),
-    duration: str = typer.Option("60", "--duration", metavar="S", help="Simulated time [s]."),
+    duration: str = typer.Option("60", "--duration", metavar="S",
+                                 help="Simulated time [s]; > --start, and > 1 s on a random "
+                                      "road (its fade-in)."),
     model: str = typer.Option("quarter2", "--model", help="quarter2 or quarter1."),
-    seed: str = typer.Option("0", "--seed", metavar="N", help="Seed of a random road."),
-    valves: str = typer.Option("0,5,10,20,40", "--valves", metavar="MM,MM,...",
-                               help="Passive fixed-valve diameters [mm] ('' for none)."),
+    seed: str = typer.Option("0", "--seed", metavar="N", help="Seed of a random road (>= 0)."),
+    valves: str = typer.Option("0,0.005,0.01,0.02,0.04", "--valves", metavar="M,M,...",
+                               help="Passive fixed-valve diameters [m] ('' for none)."),
     start: str = typer.Option("0", "--start", metavar="S",
                               help="Evaluate the metrics from this time on [s]."),
     sample_rate: str = typer.Option("1000", "--sample-rate", metavar="HZ",
-                                    help="Output samples per second [Hz]."),
+                                    help="Output samples per second [Hz]; at least twice "
+                                         "the highest road frequency."),
+    travel_limit: str = typer.Option("0.05", "--travel-limit", metavar="M",
+                                     help="Suspension-travel limit of the exceedance "
+                                          "figures [m]."),
     rtol: str = typer.Option("1e-6", "--rtol", metavar="TOL",
-                             help="Relative tolerance of the reference solver."),
+                             help="Relative tolerance of the integrator."),
+    engine: str = typer.Option("batch", "--engine", help="Time-domain engine: batch or "
+                               "reference (scipy)."),
     out: Path = typer.Option(Path("compare"), "--out", help="Output folder."),
     json_output: bool = typer.Option(False, "--json", help="Print the JSON on stdout."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
 ) -> None:
-    """Compare every valve law and passive fixed valves on the same road."""
+    """Compare every valve law and passive fixed valves on the same road.
+
+    A one-seed road study (docs/roads-and-comfort.md section 6): the same
+    runs as ``airsusp sweep`` of a road study, printed as a table.
+    """
+    from tqdm import tqdm
+
+    from airsusp.studies.road_runner import run_road_study
+
     params = build_parameters(preset, config, set_)
     if model not in MODELS:
         raise ParameterError("model", model, "one of " + ", ".join(MODELS))
     speed_m_s = parse_number("speed", speed, "a finite speed > 0 [m/s]", minimum=0.0)
     duration_s = parse_number("duration", duration, "a finite duration > 0 [s]", minimum=0.0)
-    seed_n = int(parse_number("seed", seed, "an integer", integer=True))
+    seed_n = int(parse_number("seed", seed, "an integer >= 0", integer=True, minimum=0,
+                              strict_minimum=False))
     start_s = parse_number("start", start, "a finite time >= 0 [s]", minimum=0.0,
                            strict_minimum=False)
-    if start_s >= duration_s:
-        raise ParameterError("start", start, f"< duration = {duration_s:g} [s]")
     rate = parse_number("sample-rate", sample_rate, "a finite rate > 0 [Hz]", minimum=0.0)
+    limit = parse_number("travel-limit", travel_limit, "a finite travel > 0 [m]", minimum=0.0)
     tolerance = parse_number("rtol", rtol, "a finite tolerance > 0 [-]", minimum=0.0)
-    diameters = _valves(valves)
-    excitation = parse_road(road, speed_m_s, duration_s, seed=seed_n)
-    runs = compare_controllers(params, excitation, duration_s, model=model,
-                               valve_diameters=diameters, start=start_s, sample_rate=rate,
-                               rtol=tolerance, progress=lambda label: echo_err(f"done: {label}"))
-    payload = comparison_payload(runs, road, speed_m_s, duration_s, seed_n, model, start_s,
+    study = comparison_study(params, road, speed_m_s, duration_s, seed_n, model,
+                             _valves(valves), start_s, rate, tolerance, limit)
+    with tqdm(total=study.runs, file=sys.stderr, disable=quiet, unit="run",
+              dynamic_ncols=True, desc="compare", mininterval=0.2) as bar:
+        dataset = run_road_study(study, engine, progress=bar.update)
+    payload = comparison_payload(dataset, road, speed_m_s, duration_s, seed_n, model, start_s,
                                  tolerance, params)
     out = Path(out)
     atomic_write(out / "compare.json", lambda p: p.write_text(dump_json(payload) + "\n"))
     atomic_write(out / "compare.csv", lambda p: _write_csv(p, payload))
 
     def _figure(path: Path) -> None:
+        import matplotlib.pyplot as plt
+
         fig, _ = plot_comparison(payload)
         fig.savefig(path, format="png", dpi=120)
+        plt.close(fig)
 
     atomic_write(out / "compare.png", _figure)
     if json_output:
@@ -187,11 +321,12 @@ def compare_command(
     else:
         sys.stdout.write(_table(payload) + "\n")
     echo_err(f"wrote {out / 'compare.csv'}, {out / 'compare.json'}, {out / 'compare.png'}")
-    chattered = [run.label for run in runs if run.chattered]
+    rows = payload["runs"]
+    chattered = [row["run"] for row in rows if row["chattered"]]
     if chattered:
         echo_err("ideal valve chatters (sliding mode, no result): " + ", ".join(chattered)
                  + "; give the valve a dwell, e.g. --set valve_min_dwell=0.005")
-    failed = [run.label for run in runs if run.error and not run.chattered]
+    failed = [row["run"] for row in rows if row["error"] and not row["chattered"]]
     if failed:
         echo_err("runs that left the physical range: " + ", ".join(failed))
         raise typer.Exit(1)

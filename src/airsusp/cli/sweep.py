@@ -1,14 +1,22 @@
-"""``airsusp sweep``: run any study grid (parameters x frequencies x valve laws) from TOML."""
+"""``airsusp sweep``: run any study from TOML: frequency grids and road studies.
+
+A frequency study (parameters x frequencies x valve laws) writes figures,
+CSV, ``results.nc`` and a report (:func:`airsusp.cli.reproduce.run_and_write`);
+a road study (``[study] kind = "road"``) writes ``NAME.nc``, ``NAME.csv``,
+``NAME_summary.csv`` and ``NAME.png`` (:mod:`airsusp.studies.road_output`),
+prints the per-law summary on stdout and lists the failed runs on stderr.
+"""
 
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 
 import typer
 
 from airsusp.cli.app import app
-from airsusp.cli.common import parse_number
+from airsusp.cli.common import atomic_write, echo_err, parse_number
 from airsusp.cli.reproduce import run_and_write
 from airsusp.engine.dispatch import ENGINES
 from airsusp.errors import ParameterError
@@ -26,16 +34,19 @@ def sweep_command(
                                       help="Replace each study's frequency grid by N "
                                            "log-spaced points over its range."),
     engine: str | None = typer.Option(None, "--engine",
-                                      help="Engine: " + ", ".join(ENGINES) + "."),
+                                      help="Engine: " + ", ".join(ENGINES) + " (a road "
+                                           "study: batch, reference)."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
     list_: bool = typer.Option(False, "--list", help="List the shipped study files."),
     show: str | None = typer.Option(None, "--show", metavar="NAME",
                                     help="Print a shipped study file (to copy and edit)."),
 ) -> None:
-    """Run study grids from TOML files; write figures, CSV, results.nc and a report.
+    """Run studies from TOML files: frequency grids (figures, CSV, results.nc, report)
+    or road studies (NAME.nc, NAME.csv, NAME_summary.csv, NAME.png).
 
-    Start from a shipped study: ``airsusp sweep --show fig5_damping > my.toml``,
-    edit it, then ``airsusp sweep my.toml --out my-results``.
+    Start from a shipped study: ``airsusp sweep --show fig5_damping > my.toml``
+    (or ``--show road_controllers``), edit it, then
+    ``airsusp sweep my.toml --out my-results``.
     """
     if list_:
         sys.stdout.write("\n".join(available_studies()) + "\n")
@@ -45,12 +56,50 @@ def sweep_command(
         return
     if not studies:
         raise ParameterError("STUDY", None, "one or more study TOML files (or --list, --show)")
+    from airsusp.studies.road_spec import RoadStudy
+
     loaded = [load_study(s) for s in studies]
+    roads = [s for s in loaded if isinstance(s, RoadStudy)]
+    grids = [s for s in loaded if not isinstance(s, RoadStudy)]
+    if roads and points is not None:
+        raise ParameterError("points", points, "not given with a road study "
+                             f"({roads[0].name}: time-domain runs, no frequency grid)")
     if points is not None:
         count = int(parse_number("points", points, "an integer >= 1", integer=True,
                                  minimum=1, strict_minimum=False))
-        loaded = [s.with_points(count) for s in loaded]
-    command = f"airsusp sweep {' '.join(studies)} --out {out}" + (
-        f" --points {points}" if points is not None else "") + (
-        f" --engine {engine}" if engine else "")
-    run_and_write(loaded, out, engine, quiet, paper=False, command=command)
+        grids = [s.with_points(count) for s in grids]
+    if grids:
+        command = f"airsusp sweep {' '.join(studies)} --out {out}" + (
+            f" --points {points}" if points is not None else "") + (
+            f" --engine {engine}" if engine else "")
+        run_and_write(grids, out, engine, quiet, paper=False, command=command)
+    for study in roads:
+        run_road_and_write(study, out, engine, quiet)
+
+
+def run_road_and_write(study, out: Path, engine: str | None, quiet: bool) -> None:
+    """Run a road study with a progress bar, write its files, print its summary."""
+    from tqdm import tqdm
+
+    from airsusp.studies.road_output import road_summary_table, road_writers
+    from airsusp.studies.road_runner import failures, run_road_study
+
+    if out.exists() and not out.is_dir():
+        raise ParameterError("out", str(out), "a directory (it is a file)")
+    start = time.perf_counter()
+    with tqdm(total=study.runs, file=sys.stderr, disable=quiet, unit="run",
+              dynamic_ncols=True, desc=study.name, mininterval=0.5) as bar:
+        dataset = run_road_study(study, engine, progress=bar.update)
+    wall = time.perf_counter() - start
+    dataset.attrs["wall_time_s"] = round(wall, 2)
+    writers = road_writers(dataset)
+    for name, write in writers.items():
+        atomic_write(out / name, write)
+    sys.stdout.write(road_summary_table(dataset) + "\n")
+    failed = failures(dataset)
+    echo_err(f"{study.name}: {study.runs} runs in {wall:.1f} s, {len(failed)} failed; wrote "
+             + ", ".join(str(out / name) for name in writers))
+    if failed:
+        echo_err(f"failed runs ({len(failed)}):")
+        for line in failed:
+            echo_err("  " + line)

@@ -207,10 +207,10 @@ class RoadStudy:
         random = "iso8608" in kinds
         minimum = max(start + 2.0 / rate, ROAD_FADE_IN if random else 0.0)
         if duration <= minimum:
-            why = [f"start = {start:g} s"] + (
+            why = [f"the evaluation start {start:g} s and two samples"] + (
                 [f"the random road's {ROAD_FADE_IN:g} s fade-in"] if random else [])
             raise ParameterError("duration", self.duration,
-                                 f"> {minimum:g} [s] (after " + " and ".join(why) + ")")
+                                 f"> {minimum:g} [s] (beyond " + " and ".join(why) + ")")
         object.__setattr__(self, "duration", duration)
         if random:
             highest = max(speeds) * DEFAULT_BAND[1]
