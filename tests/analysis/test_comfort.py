@@ -179,3 +179,46 @@ def test_metrics_errors(linear_run):
         comfort_metrics(run, start=50.0)
     with pytest.raises(ParameterError, match="curve"):
         comfort_metrics(run, curve="Wx")
+
+
+def test_travel_exceedance_of_a_sine_closed_form():
+    # |A sin(w t)| > L for the fraction 1 - (2/pi) arcsin(L/A) of the time, in two
+    # excursions per period.
+    from airsusp.analysis.comfort import travel_exceedance
+
+    rate, amplitude, limit, periods = 10000.0, 0.04, 0.03, 5
+    t = np.arange(int(periods * rate)) / rate  # 1 Hz, whole periods
+    fraction, count = travel_exceedance(amplitude * np.sin(2 * np.pi * t + 0.1), limit)
+    assert fraction == pytest.approx(1 - 2 / np.pi * np.arcsin(limit / amplitude), abs=2e-4)
+    assert count == 2 * periods
+    assert travel_exceedance(np.full(10, 0.05), limit) == (1.0, 1)  # starts beyond: one
+
+
+def test_orifice_power_closes_the_isothermal_energy_balance(paper):
+    # Independent truth: with isothermal chambers (n = 1) the gas's Helmholtz energy
+    # A obeys dA/dt = -P_sp V_sp' - P_orifice (module airsusp.analysis.dissipation), so
+    # over whole periods of a steady oscillation the mean P-V work done on the gas
+    # equals the mean orifice power. V_sp' = 0.05 m^2 (z' - z0') (affine geometry).
+    params = paper.replace(polytropic_index=1.0, valve_diameter=0.005)
+    run = airsusp.simulate(params, airsusp.Sine(1.5, 0.012), 10.0, sample_rate=1000.0,
+                           rtol=1e-9)
+    start = 10.0 - 6 / 1.5
+    metrics = comfort_metrics(run, start=start)
+    keep = run.time >= start - 1e-9
+    work_rate = -run["spring_pressure"][keep] * params.geometry.volume_slope * (
+        run["body_velocity"] - run.input_velocity)[keep]
+    mean_work = np.trapezoid(work_rate, run.time[keep]) / (run.time[keep][-1] - start)
+    assert metrics.mean_orifice_power == pytest.approx(mean_work, rel=2e-3)
+    assert metrics.peak_orifice_power > metrics.mean_orifice_power > 10.0
+
+
+def test_closed_valve_and_no_air_spring_dissipate_nothing(paper, linear_run):
+    _, run = linear_run  # air_spring = "none"
+    assert comfort_metrics(run).mean_orifice_power == 0.0
+    closed = airsusp.simulate(paper.replace(valve_diameter=0.0), airsusp.Sine(1.5), 1.0,
+                              sample_rate=500.0)
+    metrics = comfort_metrics(closed, travel_limit=0.005)
+    assert metrics.peak_orifice_power == 0.0
+    assert 0 < metrics.travel_exceedance < 1 and metrics.travel_exceedances >= 1
+    with pytest.raises(ParameterError, match="travel_limit"):
+        comfort_metrics(closed, travel_limit=-1.0)

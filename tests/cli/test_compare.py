@@ -99,3 +99,59 @@ def test_simulate_accepts_a_road(tmp_path, capsys):
     data = xr.open_dataset(out, engine="h5netcdf")
     assert float(data["input_displacement"].max()) == pytest.approx(0.04, rel=5e-3)
     assert np.ptp(data["body_displacement"].values) > 1e-3
+
+
+@pytest.mark.parametrize("args, name, allowed", [
+    (["--duration", "1"], "duration", "> 1 [s] (the random road fades in over its first 1 s)"),
+    (["--duration", "3", "--start", "3"], "duration", "evaluation start 3 s"),
+    (["--valves", "0,20"], "valves", "SI metres"),  # millimetres by mistake
+    (["--sample-rate", "100"], "sample-rate", ">= 113.2 [Hz]"),
+    (["--seed", "-1"], "seed", ">= 0"),
+])
+def test_compare_names_duration_valves_and_rates(tmp_path, capsys, args, name, allowed):
+    code, _, err = run_cli(["compare", "--out", str(tmp_path / "x"), *args], capsys)
+    assert code == 2 and err.count("\n") == 1
+    assert f"invalid {name} =" in err and allowed in err
+    assert "fade_in" not in err
+
+
+def test_compare_names_a_chattering_law_in_table_figure_and_json(tmp_path, capsys,
+                                                                 monkeypatch):
+    # Orchestration: every switching law chatters, the fixed valve runs for real.
+    from airsusp.engine import timedomain
+    from airsusp.errors import ChatteringError
+
+    real = timedomain.simulate_many
+
+    def engine(cases, duration, sample_rate=1000.0, **kwargs):
+        fixed = [i for i, case in enumerate(cases) if not case.controller.switching]
+        results = dict(real([cases[i] for i in fixed], duration, sample_rate, **kwargs))
+        for i in range(len(cases)):
+            if i in fixed:
+                yield i, results[fixed.index(i)]
+            else:
+                yield i, ChatteringError("the valve chatters", 0.25, {"body_velocity": 0.0})
+
+    monkeypatch.setattr(timedomain, "simulate_many", engine)
+    import matplotlib.pyplot as plt
+
+    from airsusp.cli import compare
+
+    figures = []
+    monkeypatch.setattr(compare, "plot_comparison",
+                        lambda payload, _real=compare.plot_comparison:
+                        figures.append(_real(payload)) or figures[-1])
+    code, stdout, err = run_cli(["compare", "--road", "bump:cosine:0.03:0.5", "--speed", "10",
+                                 "--duration", "1", "--model", "quarter1", "--valves", "0.02",
+                                 "--out", str(tmp_path)], capsys)
+    assert code == 0, err
+    assert "add" in stdout and "failed, chatters" in stdout
+    payload = json.loads((tmp_path / "compare.json").read_text())
+    assert all(row["chattered"] for row in payload["runs"][:-1])
+    assert payload["runs"][-1]["error"] is None
+    fig, axes = figures[0]
+    texts = [t.get_text() for t in axes.flat[0].texts]
+    assert any("add: chatters" in t for t in texts)
+    assert "failed:" in fig._suptitle.get_text()
+    assert "ideal valve chatters" in err and "compare" in err  # notice, progress bar
+    plt.close("all")

@@ -203,15 +203,7 @@ class RoadStudy:
         if rate <= 0:
             raise ParameterError("sample_rate", self.sample_rate, "a finite rate > 0 [Hz]")
         object.__setattr__(self, "sample_rate", rate)
-        duration = _number("duration", self.duration, "a finite duration > 0 [s]")
         random = "iso8608" in kinds
-        minimum = max(start + 2.0 / rate, ROAD_FADE_IN if random else 0.0)
-        if duration <= minimum:
-            why = [f"the evaluation start {start:g} s and two samples"] + (
-                [f"the random road's {ROAD_FADE_IN:g} s fade-in"] if random else [])
-            raise ParameterError("duration", self.duration,
-                                 f"> {minimum:g} [s] (beyond " + " and ".join(why) + ")")
-        object.__setattr__(self, "duration", duration)
         if random:
             highest = max(speeds) * DEFAULT_BAND[1]
             if rate < 2.0 * highest:
@@ -219,6 +211,14 @@ class RoadStudy:
                     "sample_rate", self.sample_rate,
                     f">= {2.0 * highest:g} [Hz]: twice the highest road frequency, speed "
                     f"{max(speeds):g} m/s x {DEFAULT_BAND[1]:g} cycles/m (ISO 8608 band)")
+        duration = _number("duration", self.duration, "a finite duration > 0 [s]")
+        minimum = max(start + 2.0 / rate, ROAD_FADE_IN if random else 0.0)
+        if duration <= minimum:
+            why = (f"the random road fades in over its first {ROAD_FADE_IN:g} s"
+                   if minimum == ROAD_FADE_IN and random else
+                   f"two samples beyond the evaluation start {start:g} s")
+            raise ParameterError("duration", self.duration, f"> {minimum:g} [s] ({why})")
+        object.__setattr__(self, "duration", duration)
         limit = _number("travel_limit", self.travel_limit, "a finite travel > 0 [m]")
         if limit <= 0:
             raise ParameterError("travel_limit", self.travel_limit, "a finite travel > 0 [m]")

@@ -1,0 +1,140 @@
+"""Road studies run end to end (airsusp.studies.road_runner, road_output): shape and
+coordinates, each run equal to the same run through the public API, statistics over
+seeds, failed runs recorded while the others finish, files and figure written.
+Tiny studies (2 s runs, 2 seeds) on the engine behind simulate_many."""
+
+import matplotlib.image
+import numpy as np
+import pytest
+import xarray as xr
+
+import airsusp
+from airsusp.analysis.comfort import comfort_metrics
+from airsusp.analysis.statistics import mean_confidence_interval
+from airsusp.engine import timedomain
+from airsusp.errors import ChatteringError
+from airsusp.studies import RoadStudy, run_road_study
+from airsusp.studies.road_output import (
+    plot_road_study,
+    road_csv,
+    road_summary_csv,
+    road_summary_table,
+    road_writers,
+)
+from airsusp.studies.road_runner import ROAD_METRICS, RoadCases, failures
+
+
+@pytest.fixture(scope="module")
+def tiny(paper):
+    study = RoadStudy("tiny", roads=("iso8608:C",), speeds=(20.0,), seeds=2, duration=2.0,
+                      start=1.0, sample_rate=500.0, laws=("direct",), valves=(0.02,),
+                      base=paper, model="quarter2", travel_limit=0.01)
+    return study, airsusp.sweep(study)
+
+
+def test_shape_coordinates_and_attributes(tiny):
+    study, data = tiny
+    assert data["weighted_rms_acceleration"].dims == ("road", "speed", "law", "seed")
+    assert data["weighted_rms_acceleration"].shape == (1, 1, 2, 2)
+    assert list(data["law"].values) == ["direct", "fixed 20 mm"]
+    assert list(data["controller"].values) == ["direct", "fixed"]
+    assert np.isnan(data["valve_diameter"].values[0]) and data["valve_diameter"].values[1] == 0.02
+    assert list(data["seed"].values) == [0, 1]
+    assert data["weighted_rms_acceleration_mean"].dims == ("road", "speed", "law")
+    assert data.attrs["kind"] == "road" and data.attrs["duration_s"] == 2.0
+    assert data["weighted_rms_acceleration"].attrs["units"] == "m/s^2"
+    assert not data["failed"].any()
+    assert set(ROAD_METRICS) <= set(data.data_vars)
+
+
+def test_each_run_is_the_public_api_run(tiny, paper):
+    # Seed 1, fixed 20 mm valve, through airsusp.simulate + comfort_metrics.
+    study, data = tiny
+    road = airsusp.parse_road("iso8608:C", 20.0, 2.0, seed=1)
+    run = airsusp.simulate(paper.replace(valve_diameter=0.02), road, 2.0, model="quarter2",
+                           sample_rate=500.0, rtol=study.rtol)
+    metrics = comfort_metrics(run, start=1.0, travel_limit=0.01)
+    point = data.isel(road=0, speed=0, seed=1).sel(law="fixed 20 mm")
+    for name in ("weighted_rms_acceleration", "vibration_dose_value",
+                 "dynamic_load_coefficient", "travel_exceedance", "mean_orifice_power"):
+        assert float(point[name]) == pytest.approx(getattr(metrics, name), rel=1e-9), name
+    # Different seeds are different roads; the switching law switches.
+    aw = data["weighted_rms_acceleration"].values[0, 0]
+    assert aw[0, 0] != aw[0, 1] and np.all(aw > 0.1)
+    assert np.all(data["valve_switches"].values[0, 0, 0] > 0)
+    assert np.all(data["valve_switches"].values[0, 0, 1] == 0)
+
+
+def test_statistics_over_seeds(tiny):
+    _, data = tiny
+    for name in ("weighted_rms_acceleration", "dynamic_load_coefficient"):
+        interval = mean_confidence_interval(data[name].values, axis=-1)
+        np.testing.assert_array_equal(data[f"{name}_mean"].values, interval.mean)
+        np.testing.assert_array_equal(data[f"{name}_ci_low"].values, interval.low)
+        assert np.all(data[f"{name}_ci_low"] < data[f"{name}_mean"])
+        assert np.all(data[f"{name}_mean"] < data[f"{name}_ci_high"])
+    assert np.all(data["valid_seeds"].values == 2)
+
+
+def test_files_csv_netcdf_and_figure(tiny, tmp_path):
+    _, data = tiny
+    for name, write in road_writers(data).items():
+        write(tmp_path / name)
+    reread = xr.open_dataset(tmp_path / "tiny.nc", engine="h5netcdf")
+    np.testing.assert_array_equal(reread["weighted_rms_acceleration"],
+                                  data["weighted_rms_acceleration"])
+    assert list(reread["law"].values) == ["direct", "fixed 20 mm"]
+    rows = road_csv(data).splitlines()
+    assert len(rows) == 1 + 4 and rows[0].startswith("road,speed [m/s],law,seed,controller")
+    assert len(road_summary_csv(data).splitlines()) == 1 + 2
+    image = matplotlib.image.imread(tmp_path / "tiny.png")
+    assert image.ndim == 3 and image.shape[0] > 200
+    assert "fixed 20 mm" in road_summary_table(data)
+
+
+def test_failed_runs_are_recorded_and_the_others_finish(paper):
+    # A 0.3 m step bottoms out the 0.24 m high spring of the 1-DOF model; the bump does not.
+    study = RoadStudy("fails", roads=("step:0.3:0.3", "bump:cosine:0.03:0.5"), speeds=(10.0,),
+                      seeds=1, duration=1.0, laws=("direct",), valves=(0.02,), base=paper,
+                      model="quarter1", sample_rate=500.0)
+    data = run_road_study(study)
+    failed = data["failed"].values[:, 0, :, 0]
+    assert failed[0].all() and not failed[1].any()
+    assert "physical range" in str(data["failure"].values[0, 0, 0, 0])
+    assert np.isnan(data["weighted_rms_acceleration"].values[0]).all()
+    assert np.all(data["weighted_rms_acceleration"].values[1] > 0)
+    assert np.isnan(data["rms_dynamic_tyre_load"].values).all()  # 1-DOF: no tyre
+    assert list(data["valid_seeds"].values[:, 0, :].ravel()) == [0, 0, 1, 1]
+    lines = failures(data)
+    assert len(lines) == 2 and lines[0].startswith("road=step:0.3:0.3, speed=10, law=direct")
+    assert "left the physical range" in road_summary_table(data)
+    plot_road_study(data)
+
+
+def test_chattering_law_is_named_in_table_and_figure(monkeypatch, paper):
+    # Orchestration only: an engine whose every run chatters.
+    def chattering(cases, duration, sample_rate=1000.0, **kwargs):
+        for i in range(len(cases)):
+            yield i, ChatteringError("the valve chatters", 0.5, {"body_displacement": 0.0})
+
+    monkeypatch.setattr(timedomain, "simulate_many", chattering)
+    study = RoadStudy("chat", speeds=(10.0,), seeds=2, duration=2.0, laws=("add",),
+                      valves=(), base=paper)
+    data = run_road_study(study)
+    assert data["chattered"].all() and data["failed"].all()
+    assert "2/2 chatters" in road_summary_table(data)
+    fig, axes = plot_road_study(data)
+    assert any("add: chatters" in t.get_text() for t in axes[0, 0].texts)
+
+
+def test_cases_share_the_road_of_a_seed(paper):
+    study = RoadStudy("order", speeds=(10.0, 20.0), seeds=2, duration=2.0,
+                      laws=("direct", "inverted"), valves=(0.01,), base=paper)
+    cases = RoadCases(study)
+    assert len(cases) == study.runs == 2 * 2 * 3
+    # Laws fastest: runs 0..2 share road (speed 10, seed 0) and differ in law.
+    assert cases[0].excitation is cases[1].excitation is cases[2].excitation
+    assert [c.controller.name for c in cases[:3]] == ["direct", "inverted", "fixed"]
+    assert cases[2].params.valve_diameter == 0.01
+    assert cases.grid_index(4) == (0, 0, 1, 1)  # speed 10, law inverted, seed 1
+    assert cases.grid_index(6) == (0, 1, 0, 0)
