@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from airsusp.result import SimulationResult
     from airsusp.roads import bump_road, iso8608_profile, iso8608_psd, parse_road, step_road
     from airsusp.simulation import simulate
-    from airsusp.studies import Study, SweepAxis, load_study, run_studies, sweep
+    from airsusp.studies import RoadStudy, Study, SweepAxis, load_study, run_studies, sweep
 
 __version__ = "0.1.0"
 
@@ -51,6 +51,7 @@ __all__ = [
     "ParameterError",
     "Parameters",
     "PhysicalRangeError",
+    "RoadStudy",
     "Sampled",
     "SimulationResult",
     "Sine",

@@ -9,6 +9,7 @@ users copy one (``airsusp sweep --show fig4_stiffness > my.toml``) and edit it.
 The TOML layout (every value in SI units, as everywhere in airsusp)::
 
     [study]
+    kind = "frequency"                 # optional; "road": a road study (road_spec)
     name = "fig4_stiffness"            # identifier: variable and file names
     title = "Effect of the spring stiffness"
     paper_figure = "Figure 4"          # optional
