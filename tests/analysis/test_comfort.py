@@ -222,3 +222,18 @@ def test_closed_valve_and_no_air_spring_dissipate_nothing(paper, linear_run):
     assert 0 < metrics.travel_exceedance < 1 and metrics.travel_exceedances >= 1
     with pytest.raises(ParameterError, match="travel_limit"):
         comfort_metrics(closed, travel_limit=-1.0)
+
+
+def test_compare_controllers_runs_laws_and_valves_on_one_input(paper):
+    from airsusp.analysis.comfort import compare_controllers, law_plan
+
+    bump = airsusp.parse_road("bump:cosine:0.03:0.5", 10.0, 1.0)
+    runs = compare_controllers(paper, bump, 1.0, model="quarter1", laws=["skyhook"],
+                               valve_diameters=[0.02], sample_rate=500.0, travel_limit=0.01)
+    assert [(r.label, r.controller, r.valve_diameter) for r in runs] == [
+        ("skyhook", "skyhook", None), ("fixed 20 mm", "fixed", 0.02)]
+    assert all(r.error is None and r.metrics.peak_suspension_travel > 1e-3 for r in runs)
+    assert runs[0].metrics.valve_switches > 0 and runs[1].metrics.valve_switches == 0
+    assert "groundhook" not in [label for label, _, _ in law_plan("quarter1")]
+    with pytest.raises(ParameterError, match="valve_diameters"):
+        law_plan("quarter2", valve_diameters=[0.01, 0.01])
