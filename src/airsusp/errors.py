@@ -11,7 +11,11 @@ Two kinds of failure matter to a user:
 
 from __future__ import annotations
 
-__all__ = ["AirsuspError", "ChatteringError", "ParameterError", "PhysicalRangeError"]
+import difflib
+from collections.abc import Iterable
+
+__all__ = ["AirsuspError", "ChatteringError", "ParameterError", "PhysicalRangeError",
+           "did_you_mean", "unknown_name"]
 
 
 class AirsuspError(Exception):
@@ -36,6 +40,34 @@ class ParameterError(AirsuspError, ValueError):
         self.value = value
         self.allowed = allowed
         super().__init__(f"invalid {name} = {value!r}: allowed {allowed}")
+
+
+def did_you_mean(name: str, known: Iterable[str]) -> str:
+    """`` (did you mean 'mass'?)`` for the closest known name, or ``""`` if none is close."""
+    close = difflib.get_close_matches(str(name), list(known), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def unknown_name(name: str, value: object, known: Iterable[str], where: str = ""
+                 ) -> ParameterError:
+    """The error for a misspelt or unknown parameter name, suggesting the closest one.
+
+    Parameters
+    ----------
+    name : str
+        The name as given.
+    value : object
+        The value given with it.
+    known : iterable of str
+        Every accepted name.
+    where : str
+        Where the name was read (a file, ``--set``), for the message.
+    """
+    known = list(known)
+    hint = did_you_mean(name, known)
+    place = f" in {where}" if where else ""
+    listing = "" if hint else "; known: " + ", ".join(known)
+    return ParameterError(name, value, f"a known parameter name{place}{hint}{listing}")
 
 
 # Status codes returned by the compiled right-hand sides (0 = fine).

@@ -8,6 +8,7 @@ both evaluate through :func:`airsusp.physics.interpolate_geometry`.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -21,12 +22,25 @@ __all__ = [
     "Geometry",
     "TabulatedGeometry",
     "finite_number",
+    "parse_finite",
     "geometry_from_mapping",
 ]
 
 
 def finite_number(name: str, value: Any) -> float:
-    """``float(value)``, or a ParameterError naming ``name`` if it is not a finite number."""
+    """``float(value)``, or a ParameterError naming ``name`` if it is not a finite number.
+
+    Only real numbers are taken (``int``, ``float``, numpy scalars): a string
+    such as ``"1500"`` (TOML ``mass = "1500"``) or ``True`` is refused; text
+    from the command line is parsed with :func:`parse_finite`.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(name, value, "a finite number (not a string or a boolean)")
+    return parse_finite(name, value)
+
+
+def parse_finite(name: str, value: Any) -> float:
+    """``float(value)`` of a number or of its text, or a ParameterError naming ``name``."""
     try:
         number = float(value)
     except (TypeError, ValueError):

@@ -12,20 +12,24 @@ Presets are TOML files shipped in ``airsusp/presets``; each cites its source.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from airsusp.errors import ParameterError
+from airsusp.errors import ParameterError, unknown_name
 from airsusp.geometry import (
     AFFINE_KEYS,
     AffineGeometry,
     Geometry,
+    TabulatedGeometry,
     finite_number,
     geometry_from_mapping,
+    parse_finite,
 )
+from airsusp.tomlfile import read_toml
 from airsusp.physics.constants import GAS_CONSTANT_AIR
 
 __all__ = [
@@ -75,8 +79,6 @@ PARAMETER_UNITS: dict[str, tuple[str, str]] = {
 
 
 def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool):
-        raise ParameterError(name, value, "a finite number")
     return finite_number(name, value)
 
 
@@ -165,6 +167,9 @@ class Parameters:
     geometry: Geometry = field(default_factory=AffineGeometry)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.geometry, AffineGeometry | TabulatedGeometry):
+            raise ParameterError("geometry", self.geometry,
+                                 "an AffineGeometry or a TabulatedGeometry")
         for f in dataclasses.fields(self):
             if f.name in ("force_law", "air_spring", "geometry"):
                 continue
@@ -199,13 +204,10 @@ class Parameters:
         if self.valve_d_min > self.valve_d_max:
             raise ParameterError("valve_d_min", self.valve_d_min,
                                  f"<= valve_d_max = {self.valve_d_max} [m]")
-        if self.force_law not in FORCE_LAWS:
+        if not isinstance(self.force_law, str) or self.force_law not in FORCE_LAWS:
             raise ParameterError("force_law", self.force_law, "'paper' or 'gauge'")
-        if self.air_spring not in AIR_SPRING_OPTIONS:
+        if not isinstance(self.air_spring, str) or self.air_spring not in AIR_SPRING_OPTIONS:
             raise ParameterError("air_spring", self.air_spring, "'on' or 'none'")
-        if not isinstance(self.geometry, AffineGeometry | type(None)) and not hasattr(
-                self.geometry, "tables"):
-            raise ParameterError("geometry", self.geometry, "an affine or tabulated geometry")
         try:
             volume, _, area = self.geometry.evaluate(self.design_height)
         except ParameterError:
@@ -241,6 +243,22 @@ class Parameters:
 
 SCALAR_NAMES = tuple(f.name for f in dataclasses.fields(Parameters) if f.name != "geometry")
 STRING_NAMES = ("force_law", "air_spring")
+_FIELD_NAMES = SCALAR_NAMES + ("geometry",)
+_dataclass_init = Parameters.__init__
+
+
+def _checked_init(self: Parameters, *args: Any, **kwargs: Any) -> None:
+    for name in kwargs:
+        if name not in _FIELD_NAMES:
+            raise unknown_name(name, kwargs[name], _FIELD_NAMES, "Parameters")
+    _dataclass_init(self, *args, **kwargs)
+
+
+# A misspelt keyword (``Parameters(mas=1500)``, ``params.replace(mas=1500)``)
+# names the closest parameter instead of dataclass's bare TypeError.
+_checked_init.__doc__ = _dataclass_init.__doc__
+_checked_init.__signature__ = inspect.signature(_dataclass_init)
+Parameters.__init__ = _checked_init
 
 
 def parameters_to_mapping(params: Parameters) -> dict[str, Any]:
@@ -258,10 +276,11 @@ def _from_mapping(base: Parameters, data: dict[str, Any], where: str) -> Paramet
                 raise ParameterError("geometry", value, "a TOML table [geometry]")
             changes["geometry"] = geometry_from_mapping(value)
         elif key in SCALAR_NAMES:
+            if isinstance(value, str) and key not in STRING_NAMES:
+                raise ParameterError(key, value, f"a TOML number, without quotes ({where})")
             changes[key] = value
         else:
-            raise ParameterError(key, value, f"a known parameter name ({where}); known: "
-                                 + ", ".join(SCALAR_NAMES))
+            raise unknown_name(key, value, SCALAR_NAMES, where)
     return dataclasses.replace(base, **changes)
 
 
@@ -278,16 +297,24 @@ def _parse_toml(text: str, source: str) -> dict[str, Any]:
         raise ParameterError("config", source, f"valid TOML ({exc})") from None
 
 
-def _document_to_parameters(document: dict[str, Any], base: Parameters, source: str
-                            ) -> Parameters:
-    data = dict(document.get("parameters", {}))
+#: Top-level keys of a user configuration file; a shipped preset also has [preset].
+CONFIG_KEYS = ("base", "parameters", "geometry")
+
+
+def _document_to_parameters(document: dict[str, Any], base: Parameters, source: str,
+                            allowed: tuple[str, ...] = CONFIG_KEYS) -> Parameters:
+    unknown = [key for key in document if key not in allowed]
+    if unknown:
+        name = unknown[0]
+        raise ParameterError(f"[{name}]" if isinstance(document[name], dict) else name,
+                             document[name], "one of base = \"PRESET\", the tables "
+                             f"[parameters], [geometry] ({source}; nothing else is read)")
+    parameters = document.get("parameters", {})
+    if not isinstance(parameters, dict):
+        raise ParameterError("parameters", parameters, f"a TOML table [parameters] ({source})")
+    data = dict(parameters)
     if "geometry" in document:
         data["geometry"] = document["geometry"]
-    unknown = set(document) - {"parameters", "geometry", "preset", "base"}
-    if unknown:
-        name = sorted(unknown)[0]
-        raise ParameterError(name, document[name],
-                             f"one of the tables [preset], [parameters], [geometry] ({source})")
     return _from_mapping(base, data, source)
 
 
@@ -297,7 +324,8 @@ def load_preset(name: str = "paper-default") -> Parameters:
     if name not in names:
         raise ParameterError("preset", name, "one of " + ", ".join(names))
     text = (resources.files("airsusp") / "presets" / f"{name}.toml").read_text()
-    return _document_to_parameters(_parse_toml(text, name), Parameters(), f"preset {name}")
+    return _document_to_parameters(_parse_toml(text, name), Parameters(), f"preset {name}",
+                                   allowed=CONFIG_KEYS + ("preset",))
 
 
 def load_config(path: str | Path, base: Parameters | None = None) -> Parameters:
@@ -306,12 +334,14 @@ def load_config(path: str | Path, base: Parameters | None = None) -> Parameters:
     The file has a ``[parameters]`` table with the public names and optionally
     a ``[geometry]`` table (``kind = "affine"`` or ``"table"``).
     """
-    path = Path(path)
-    if not path.is_file():
-        raise ParameterError("config", str(path), "an existing TOML file")
-    document = _parse_toml(path.read_text(), str(path))
+    document = read_toml(path, "config")
+    if not document:
+        raise ParameterError("config", str(path), "a TOML file with a [parameters] or "
+                             "[geometry] table (this one is empty)")
     if "base" in document:
-        base = load_preset(str(document["base"]))
+        if not isinstance(document["base"], str):
+            raise ParameterError("base", document["base"], f"a preset name ({path})")
+        base = load_preset(document["base"])
     return _document_to_parameters(document, base or load_preset(), str(path))
 
 
@@ -323,9 +353,8 @@ def parse_override(text: str) -> tuple[str, Any]:
     if name in STRING_NAMES:
         return name, raw
     if name in SCALAR_NAMES or name in AFFINE_KEYS:
-        return name, _number(name, raw)
-    raise ParameterError(name, raw, "a known parameter name; known: "
-                         + ", ".join(SCALAR_NAMES + AFFINE_KEYS))
+        return name, parse_finite(name, raw)
+    raise unknown_name(name, raw, SCALAR_NAMES + AFFINE_KEYS, "--set")
 
 
 def apply_overrides(params: Parameters, overrides: list[str] | tuple[str, ...]) -> Parameters:
@@ -338,6 +367,10 @@ def apply_overrides(params: Parameters, overrides: list[str] | tuple[str, ...]) 
     geometry_changes: dict[str, float] = {}
     for text in overrides:
         name, value = parse_override(text)
+        if name in changes or name in geometry_changes:
+            first = changes.get(name, geometry_changes.get(name))
+            raise ParameterError(name, value, f"one --set {name}=... (given twice: "
+                                 f"{first!r}, then {value!r})")
         if name in AFFINE_KEYS:
             geometry_changes[name] = value
         else:

@@ -247,8 +247,7 @@ def iso8608_profile(road_class: str, speed: float, duration: float, seed: int = 
         raise ParameterError("sample_rate", sample_rate,
                              f"> 4 v n_max = {4.0 * v * n_high:g} [Hz] (at least four "
                              "samples per shortest wavelength)")
-    if not isinstance(seed, int | np.integer) or isinstance(seed, bool):
-        raise ParameterError("seed", seed, "an integer")
+    _check_seed(seed)
     count = int(round(total * rate))
     length = v * count / rate
     dn = 1.0 / length
@@ -441,6 +440,12 @@ def _field(parts: list[str], index: int, name: str, spec: str) -> float:
                              ) from None
 
 
+def _check_seed(seed: int) -> None:
+    """A seed of numpy's generator: an integer >= 0 (numpy refuses negative seeds)."""
+    if not isinstance(seed, int | np.integer) or isinstance(seed, bool) or seed < 0:
+        raise ParameterError("seed", seed, "an integer >= 0")
+
+
 def parse_road(spec: str, speed: float, duration: float, seed: int = 0,
                sample_rate: float | None = None) -> Sampled:
     """Road input from its text form (the CLI's ``--road``).
@@ -470,6 +475,7 @@ def parse_road(spec: str, speed: float, duration: float, seed: int = 0,
     -------
     Sampled
     """
+    _check_seed(seed)
     parts = str(spec).strip().split(":")
     kind = parts[0].strip().lower()
     if kind == "iso8608":

@@ -238,6 +238,8 @@ class _Integrator:
                 if self.violation is None or np.all(np.isfinite(state)):
                     self.violation = (status, time, state.copy())
                 derivative[:] = np.nan
+            else:
+                self.last_evaluated = (time, state)  # the latest state inside the range
             return derivative
 
         return fun
@@ -294,6 +296,7 @@ class _Integrator:
                 break
             events = self._events(t) if switching else None
             self.violation = None
+            self.last_evaluated = None
             count = int(np.searchsorted(sample_times, t_stop, side="right")) - filled
             segment_times = sample_times[filled:filled + count]
             # The state at t_stop is needed exactly: it is the next start.
@@ -307,9 +310,11 @@ class _Integrator:
                     status, when, state = self.violation
                     raise PhysicalRangeError.from_status(
                         status, when, dict(zip(names, state, strict=True)))
+                # The state where the solver gave up (its last evaluation
+                # inside the range), not the segment's start.
+                when, state = getattr(self, "last_evaluated", None) or (t, y)
                 raise PhysicalRangeError(f"integrator failed: {solution.message}",
-                                         float(solution.t[-1]) if np.size(solution.t) else t,
-                                         dict(zip(names, y, strict=True)))
+                                         float(when), dict(zip(names, state, strict=True)))
             got = np.asarray(solution.t).size
             rows = np.asarray(solution.y).reshape(y.size, got).T
             kept = min(got, count)

@@ -55,6 +55,7 @@ from airsusp.control import CONTROLLERS
 from airsusp.errors import ParameterError
 from airsusp.excitation import Multisine
 from airsusp.geometry import geometry_from_mapping
+from airsusp.tomlfile import read_text
 from airsusp.models import MODELS
 from airsusp.params import (
     PARAMETER_UNITS,
@@ -470,7 +471,7 @@ def load_study(study: str | Path) -> Study:
     if path.suffix == ".toml" or path.exists():
         if not path.is_file():
             raise ParameterError("study", str(path), "an existing study TOML file")
-        text = path.read_text()
+        text = read_text(path, "study")
         where = str(path)
     else:
         text = shipped_study_text(str(study))
