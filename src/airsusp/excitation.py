@@ -91,6 +91,8 @@ def excitation_input(kind: int, time: float, first: np.ndarray, second: np.ndarr
 
 
 def _positive(name: str, value: float) -> float:
+    if isinstance(value, bool | str | bytes):  # True is not 1 m, "0.012" is not a number
+        raise ParameterError(name, value, "a finite number > 0 (not a boolean or a string)")
     try:
         number = float(value)
     except (TypeError, ValueError):

@@ -29,8 +29,8 @@ from airsusp.geometry import (
     geometry_from_mapping,
     parse_finite,
 )
-from airsusp.tomlfile import read_toml
 from airsusp.physics.constants import GAS_CONSTANT_AIR
+from airsusp.tomlfile import read_toml
 
 __all__ = [
     "Parameters",

@@ -48,6 +48,7 @@ import numpy as np
 
 from airsusp.errors import ParameterError
 from airsusp.excitation import Sampled
+from airsusp.sizes import check_samples
 
 __all__ = [
     "ISO8608_CLASSES",
@@ -81,8 +82,14 @@ ROAD_SYNTAX = (
 BUMP_SHAPES = ("half-sine", "cosine")
 
 
+#: Memory per sample while a road is built (time, profile, spectrum, window) [bytes].
+ROAD_SAMPLE_BYTES = 128
+
+
 def _finite(name: str, value, allowed: str, positive: bool = False,
             nonzero: bool = False) -> float:
+    if isinstance(value, bool | str | bytes):
+        raise ParameterError(name, value, allowed + " (a number, not a boolean or a string)")
     try:
         number = float(value)
     except (TypeError, ValueError):
@@ -248,6 +255,7 @@ def iso8608_profile(road_class: str, speed: float, duration: float, seed: int = 
                              f"> 4 v n_max = {4.0 * v * n_high:g} [Hz] (at least four "
                              "samples per shortest wavelength)")
     _check_seed(seed)
+    check_samples(total, rate, ROAD_SAMPLE_BYTES)
     count = int(round(total * rate))
     length = v * count / rate
     dn = 1.0 / length
@@ -285,6 +293,7 @@ def _feature_grid(start: float, passage: float, total: float, rate: float) -> np
     are closer than ``delta``, so a solver whose step limit follows the
     table's spacing is not slowed down by a stray close pair.
     """
+    check_samples(total + passage, rate, ROAD_SAMPLE_BYTES)
     count = max(400, int(math.ceil(passage * rate)))
     delta = passage / count
     uniform = np.arange(int(math.floor(total * rate + 1e-9)) + 1) / rate

@@ -15,6 +15,7 @@ import typer
 
 from airsusp.errors import ParameterError
 from airsusp.params import Parameters, apply_overrides, load_config, load_preset
+from airsusp.sizes import check_frequencies
 
 __all__ = [
     "PRESET_OPTION",
@@ -78,6 +79,7 @@ def frequency_grid(freq: list[str] | None, fmin: str, fmax: str, points: str
         raise ParameterError("fmax", high, f"> fmin = {low} [Hz]")
     count = int(parse_number("points", points, "an integer >= 1", integer=True, minimum=1,
                              strict_minimum=False))
+    check_frequencies("points", points, count)
     return np.geomspace(low, high, count) if count > 1 else np.array([low])
 
 

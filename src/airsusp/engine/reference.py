@@ -30,6 +30,7 @@ from airsusp.excitation import HARMONIC, excitation_input
 from airsusp.models.layout import pack_geometry, pack_parameters
 from airsusp.params import parameters_to_mapping
 from airsusp.result import SimulationResult
+from airsusp.sizes import check_samples
 
 __all__ = [
     "input_scales",
@@ -464,6 +465,7 @@ def simulate_reference(case: Case, duration: float, sample_rate: float = 1000.0,
         raise ParameterError("initial_state", f"shape {y0.shape}",
                              f"{len(integrator.state_names)} values: "
                              + ", ".join(integrator.state_names))
+    check_samples(duration, sample_rate)
     count = int(np.floor(duration * sample_rate + 1e-9)) + 1
     times = np.arange(count) / sample_rate
     mode = integrator.start(0.0, y0, keep_valve=given_valve)

@@ -55,7 +55,6 @@ from airsusp.control import CONTROLLERS
 from airsusp.errors import ParameterError
 from airsusp.excitation import Multisine
 from airsusp.geometry import geometry_from_mapping
-from airsusp.tomlfile import read_text
 from airsusp.models import MODELS
 from airsusp.params import (
     PARAMETER_UNITS,
@@ -64,6 +63,8 @@ from airsusp.params import (
     Parameters,
     load_preset,
 )
+from airsusp.sizes import check_frequencies
+from airsusp.tomlfile import read_text
 
 __all__ = [
     "DISPLAY_UNITS",
@@ -297,6 +298,7 @@ class Study:
         """The same study on ``points`` log-spaced frequencies over its range."""
         if isinstance(points, bool) or not isinstance(points, int | np.integer) or points < 1:
             raise ParameterError("points", points, "an integer >= 1")
+        check_frequencies("points", points, points)
         low, high = self.frequency[0], self.frequency[-1]
         grid = np.geomspace(low, high, int(points)) if points > 1 and high > low \
             else np.array([low])
@@ -364,6 +366,7 @@ def _frequency_grid(table: dict[str, Any]) -> tuple[float, ...]:
         numbers[key] = value
     if not isinstance(numbers["points"], int):
         raise ParameterError("frequency.points", numbers["points"], "an integer >= 1")
+    check_frequencies("frequency.points", numbers["points"], numbers["points"])
     if numbers["max"] <= numbers["min"]:
         raise ParameterError("frequency.max", numbers["max"], f"> min = {numbers['min']} [Hz]")
     grid = np.geomspace(numbers["min"], numbers["max"], numbers["points"]) \
