@@ -14,8 +14,9 @@ import os
 
 from airsusp.errors import ParameterError
 
-__all__ = ["RUN_BYTES", "SAMPLE_BYTES", "available_memory", "check_frequencies",
-           "check_samples", "check_size", "format_bytes"]
+__all__ = ["MAX_RUNS", "RUN_BYTES", "RUN_SECONDS", "SAMPLE_BYTES", "available_memory",
+           "check_frequencies", "check_run_count", "check_samples", "check_size",
+           "format_bytes"]
 
 
 def available_memory() -> int:
@@ -136,3 +137,38 @@ def check_frequencies(name: str, value: object, count: float, curves: int = 1) -
     """
     check_size(name, value, float(count) * curves, RUN_BYTES, "runs")
     return int(count)
+
+
+#: Default most steady-state runs one command starts (``--max-runs``).
+MAX_RUNS = 1_000_000
+
+#: CPU time of one steady-state run on the batch engine [s]: ``reproduce``'s
+#: 2582 runs take 3.9-6 s of batch time on two cores (docs/performance.md).
+RUN_SECONDS = 2e-3
+
+
+def check_run_count(runs: int, limit: int = MAX_RUNS, option: str = "--max-runs") -> int:
+    """Refuse more than ``limit`` runs, with the count, the time and the memory they need.
+
+    Parameters
+    ----------
+    runs : int
+        Steady-state runs the command would start [-].
+    limit : int
+        Most runs allowed [-].
+    option : str
+        The option that raises the limit, for the message.
+
+    Returns
+    -------
+    int
+        ``runs``.
+    """
+    if runs > limit:
+        hours = runs * RUN_SECONDS / 3600.0
+        raise ParameterError("runs", runs,
+                             f"<= {option} = {limit} (these studies need {runs:,} runs: about "
+                             f"{hours:.3g} h of CPU and {format_bytes(runs * RUN_BYTES)} of "
+                             f"memory; shrink the grid or raise {option})")
+    check_size("runs", runs, runs, RUN_BYTES, "runs")
+    return runs

@@ -134,3 +134,74 @@ def test_regularised_law_converges_to_exact_as_eps_shrinks():
     # sqrt law: the largest deviation scales like sqrt(eps).
     ratios = np.array(errors[:-1]) / np.array(errors[1:])
     assert np.all(ratios == pytest.approx(math.sqrt(10), rel=0.1))
+
+
+# Continuity at the critical ratio, for every orifice law, against the closed forms
+# (docs/model.md section 4, [4.x]: subsonic (22) and choked (23) as corrected),
+# computed here from gamma alone, not from the module's constants: a wrong
+# critical-ratio exponent in the module (e.g. 1/(gamma-1), r_c = 0.6) fails.
+GAMMA = 1.4
+RC_TRUE = (2 / (GAMMA + 1)) ** (GAMMA / (GAMMA - 1))    # 0.528282 (textbook closed form)
+UPSTREAM = 5e5
+
+
+def _subsonic_closed_form(ratio):
+    return CD * AREA * UPSTREAM * math.sqrt(
+        2 * GAMMA / ((GAMMA - 1) * R * T) * (ratio ** (2 / GAMMA) - ratio ** ((GAMMA + 1) / GAMMA)))
+
+
+CHOKED_CLOSED_FORM = CD * AREA * UPSTREAM * math.sqrt(GAMMA / (R * T)) * (
+    2 / (GAMMA + 1)) ** ((GAMMA + 1) / (2 * (GAMMA - 1)))
+
+ORIFICE_LAWS = {
+    "orifice_flow_magnitude": lambda r: orifice_flow_magnitude(UPSTREAM, UPSTREAM * r, AREA, CD,
+                                                               R, T),
+    "orifice_mass_flow_exact": lambda r: orifice_mass_flow_exact(UPSTREAM * r, UPSTREAM, D, CD,
+                                                                 R, T),
+    "orifice_mass_flow": lambda r: orifice_mass_flow(UPSTREAM * r, UPSTREAM, D, CD, R, T, 1e-4),
+}
+
+
+def test_subsonic_closed_form_meets_the_choked_constant_at_the_true_r_c():
+    # The two textbook laws meet at r_c, and the subsonic law has its maximum there.
+    assert _subsonic_closed_form(RC_TRUE) == pytest.approx(CHOKED_CLOSED_FORM, rel=1e-12)
+    assert RC_TRUE == pytest.approx(0.528282, abs=1e-6)
+
+
+@pytest.mark.parametrize("law", list(ORIFICE_LAWS))
+def test_law_is_choked_below_r_c_and_subsonic_above(law):
+    flow = ORIFICE_LAWS[law]
+    for ratio in (0.05, 0.3, 0.5, RC_TRUE * (1 - 1e-9)):
+        assert flow(ratio) == pytest.approx(CHOKED_CLOSED_FORM, rel=1e-12), ratio
+    # Between 0.5283 and 0.6 the subsonic law holds (a module r_c of 0.6 would
+    # return the choked constant there, 0.3 % higher at r = 0.59).
+    for ratio in (RC_TRUE * (1 + 1e-9), 0.54, 0.56, 0.59, 0.7, 0.9):
+        assert flow(ratio) == pytest.approx(_subsonic_closed_form(ratio), rel=1e-12), ratio
+
+
+@pytest.mark.parametrize("law", list(ORIFICE_LAWS))
+def test_value_continuous_and_slope_vanishing_at_r_c(law):
+    flow = ORIFICE_LAWS[law]
+    below, above = flow(RC_TRUE * (1 - 1e-10)), flow(RC_TRUE * (1 + 1e-10))
+    assert above == pytest.approx(below, rel=1e-9)
+    # Slope: 0 on the choked side; on the subsonic side dq/dr -> 0 at r_c (the
+    # maximum of q), so the one-sided difference quotient shrinks with the step
+    # (linearly: q'' is finite), and q decreases for r > r_c.
+    quotients = []
+    for step in (1e-2, 1e-3, 1e-4):
+        quotients.append((flow(RC_TRUE + step) - flow(RC_TRUE)) / step / CHOKED_CLOSED_FORM)
+        assert (flow(RC_TRUE) - flow(RC_TRUE - step)) == 0.0
+    assert all(q < 0 for q in quotients)
+    assert abs(quotients[1]) < abs(quotients[0]) / 5 and abs(quotients[2]) < abs(quotients[1]) / 5
+
+
+@pytest.mark.parametrize("law", list(ORIFICE_LAWS))
+def test_choke_point_found_by_bisection_is_the_true_r_c(law):
+    # Where the flow stops being the choked constant, found from the law alone.
+    flow = ORIFICE_LAWS[law]
+    choked = flow(0.1)
+    low, high = 0.1, 0.99
+    for _ in range(60):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if flow(middle) == choked else (low, middle)
+    assert low == pytest.approx(RC_TRUE, abs=1e-9)

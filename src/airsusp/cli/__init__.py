@@ -11,6 +11,7 @@ from __future__ import annotations
 import gc
 import importlib
 import pkgutil
+import signal
 import sys
 
 import typer
@@ -83,6 +84,7 @@ def main(argv: list[str] | None = None) -> None:
         _main(argv)
         return
     gc.set_threshold(_GC_THRESHOLD0)
+    signal.signal(signal.SIGTERM, _terminated)
     try:
         _main(sys.argv[1:])
     finally:
@@ -90,14 +92,37 @@ def main(argv: list[str] | None = None) -> None:
         gc.freeze()
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that ``finally`` blocks clean up."""
+
+
+def _terminated(signum, frame) -> None:
+    raise Terminated()
+
+
 def _main(argv: list[str]) -> None:
+    """Run the CLI; Ctrl-C exits 130 and SIGTERM 143, each with one line on stderr."""
+    try:
+        _run(argv)
+    except KeyboardInterrupt:
+        print("airsusp: interrupted", file=sys.stderr)
+        sys.exit(130)
+    except Terminated:
+        print("airsusp: terminated", file=sys.stderr)
+        sys.exit(143)
+
+
+def _run(argv: list[str]) -> None:
     _load_commands()
     args = expand_multi_value_options(list(argv))
     try:
         result = app(args=args, prog_name="airsusp", standalone_mode=False)
     except typer.Exit as exc:
         sys.exit(exc.exit_code)
-    except typer.Abort:
+    except typer.Abort as exc:
+        # click turns KeyboardInterrupt (and EOFError) into Abort.
+        if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+            raise KeyboardInterrupt from None
         print("airsusp: aborted", file=sys.stderr)
         sys.exit(130)
     except typer.TyperException as exc:

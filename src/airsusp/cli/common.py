@@ -15,12 +15,14 @@ import typer
 
 from airsusp.errors import ParameterError
 from airsusp.params import Parameters, apply_overrides, load_config, load_preset
+from airsusp.results_folder import file_mode
 from airsusp.sizes import check_frequencies
 
 __all__ = [
     "PRESET_OPTION",
     "CONFIG_OPTION",
     "SET_OPTION",
+    "OVERWRITE_OPTION",
     "atomic_write",
     "build_parameters",
     "frequency_grid",
@@ -32,6 +34,9 @@ __all__ = [
 PRESET_OPTION = typer.Option("paper-default", "--preset", help="Preset parameter set.")
 CONFIG_OPTION = typer.Option(None, "--config", help="User TOML file (on top of the preset).")
 SET_OPTION = typer.Option(None, "--set", help="Override NAME=VALUE (repeatable).")
+OVERWRITE_OPTION = typer.Option(False, "--overwrite",
+                                help="Write into a non-empty --out folder that has no "
+                                     "manifest.json (files of the same names are replaced).")
 
 
 def parse_number(name: str, text: str | float, allowed: str = "a finite number",
@@ -108,6 +113,7 @@ def atomic_write(path: Path, write) -> None:
     os.close(handle)
     try:
         write(Path(temporary))
+        os.chmod(temporary, file_mode())  # mkstemp makes 0600: give the user's umask
         os.replace(temporary, path)
     except BaseException:
         if os.path.exists(temporary):

@@ -18,9 +18,9 @@ from airsusp.analysis.comfort import COMFORT_UNITS, compare_controllers
 from airsusp.cli.app import app
 from airsusp.cli.common import (
     CONFIG_OPTION,
+    OVERWRITE_OPTION,
     PRESET_OPTION,
     SET_OPTION,
-    atomic_write,
     build_parameters,
     dump_json,
     echo_err,
@@ -29,6 +29,7 @@ from airsusp.cli.common import (
 from airsusp.errors import ParameterError
 from airsusp.models import MODELS
 from airsusp.params import parameters_to_mapping
+from airsusp.results_folder import ResultsFolder
 from airsusp.roads import ROAD_SYNTAX, parse_road
 
 __all__ = ["compare_command", "comparison_payload", "plot_comparison"]
@@ -132,6 +133,17 @@ def plot_comparison(payload: dict):
     return fig, axes
 
 
+def _command_line(preset, config, sets, road, speed, duration, model, seed, valves, start,
+                  sample_rate, rtol, out) -> str:
+    """The command as run, for the manifest."""
+    words = ["airsusp compare", f"--preset {preset}"] + ([f"--config {config}"] if config else [])
+    words += [f"--set {s}" for s in sets]
+    words += [f"--road {road}", f"--speed {speed}", f"--duration {duration}", f"--model {model}",
+              f"--seed {seed}", f"--valves '{valves}'", f"--start {start}",
+              f"--sample-rate {sample_rate}", f"--rtol {rtol}", f"--out {out}"]
+    return " ".join(words)
+
+
 @app.command("compare")
 def compare_command(
     preset: str = PRESET_OPTION,
@@ -152,6 +164,7 @@ def compare_command(
                              help="Relative tolerance of the reference solver."),
     out: Path = typer.Option(Path("compare"), "--out", help="Output folder."),
     json_output: bool = typer.Option(False, "--json", help="Print the JSON on stdout."),
+    overwrite: bool = OVERWRITE_OPTION,
 ) -> None:
     """Compare every valve law and passive fixed valves on the same road."""
     params = build_parameters(preset, config, set_)
@@ -167,6 +180,8 @@ def compare_command(
     rate = parse_number("sample-rate", sample_rate, "a finite rate > 0 [Hz]", minimum=0.0)
     tolerance = parse_number("rtol", rtol, "a finite tolerance > 0 [-]", minimum=0.0)
     diameters = _valves(valves)
+    folder = ResultsFolder(out, overwrite=overwrite)
+    folder.check()
     excitation = parse_road(road, speed_m_s, duration_s, seed=seed_n)
     runs = compare_controllers(params, excitation, duration_s, model=model,
                                valve_diameters=diameters, start=start_s, sample_rate=rate,
@@ -174,14 +189,18 @@ def compare_command(
     payload = comparison_payload(runs, road, speed_m_s, duration_s, seed_n, model, start_s,
                                  tolerance, params)
     out = Path(out)
-    atomic_write(out / "compare.json", lambda p: p.write_text(dump_json(payload) + "\n"))
-    atomic_write(out / "compare.csv", lambda p: _write_csv(p, payload))
 
     def _figure(path: Path) -> None:
         fig, _ = plot_comparison(payload)
         fig.savefig(path, format="png", dpi=120)
 
-    atomic_write(out / "compare.png", _figure)
+    folder.write({"compare.json": lambda p: p.write_text(dump_json(payload) + "\n"),
+                  "compare.csv": lambda p: _write_csv(p, payload),
+                  "compare.png": _figure},
+                 {"command": _command_line(preset, config, set_ or [], road, speed, duration,
+                                          model, seed, valves, start, sample_rate, rtol, out),
+                  "engine": "reference",
+                  "parameters": parameters_to_mapping(params)})
     if json_output:
         sys.stdout.write(dump_json(payload) + "\n")
     else:

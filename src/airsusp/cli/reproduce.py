@@ -12,9 +12,12 @@ from pathlib import Path
 import typer
 
 from airsusp.cli.app import app
-from airsusp.cli.common import atomic_write, echo_err, parse_number
+from airsusp.cli.common import OVERWRITE_OPTION, echo_err, parse_number
 from airsusp.engine.dispatch import DEFAULT_ENGINE, ENGINES
 from airsusp.errors import ParameterError
+from airsusp.params import parameters_to_mapping
+from airsusp.results_folder import ResultsFolder
+from airsusp.sizes import MAX_RUNS, check_run_count
 from airsusp.studies.spec import PAPER_STUDIES, Study, paper_studies
 
 __all__ = ["run_and_write", "split_names"]
@@ -38,18 +41,27 @@ def _progress(total: int, quiet: bool):
 
 
 def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bool,
-                  paper: bool, command: str) -> None:
-    """Run the studies in one engine call, render everything, then write each file atomically."""
+                  paper: bool, command: str, overwrite: bool = False,
+                  max_runs: int = MAX_RUNS) -> None:
+    """Check everything, run the studies in one engine call, render, then write the folder.
+
+    The folder is written whole or not at all, with its manifest
+    (:class:`airsusp.results_folder.ResultsFolder`).
+    """
     if engine is not None and engine not in ENGINES:
         raise ParameterError("engine", engine, "one of " + ", ".join(ENGINES))
-    if out.exists() and not out.is_dir():
-        raise ParameterError("out", str(out), "a directory (it is a file)")
+    names = [s.name for s in studies]
+    if len(set(names)) != len(names):
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        raise ParameterError("STUDY", ", ".join(repeated), "each study once (distinct names)")
+    folder = ResultsFolder(out, overwrite=overwrite)
+    folder.check()
     from airsusp import __version__
     from airsusp.report import render_outputs
     from airsusp.studies.runner import count_runs, run_studies
 
+    total = check_run_count(count_runs(studies), max_runs)
     start = time.perf_counter()
-    total = count_runs(studies)
     with _progress(total, quiet) as bar:
         datasets = run_studies(studies, engine=engine, progress=bar.update)
     run_time = time.perf_counter() - start
@@ -66,8 +78,9 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
         "python": platform.python_version(),
     }
     writers, evaluated = render_outputs(datasets, meta, paper=paper)
-    for name, write in writers.items():
-        atomic_write(out / name, write)
+    folder.write(writers, {"command": command, "engine": meta["engine"],
+                           "parameters": {s.name: parameters_to_mapping(s.base)
+                                          for s in studies}})
     wall = time.perf_counter() - start
     counts: dict[str, int] = {}
     for _, assessment in evaluated:
@@ -93,6 +106,7 @@ def reproduce_command(
         None, "--studies", metavar="NAME[,NAME]",
         help=_STUDIES_HELP),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    overwrite: bool = OVERWRITE_OPTION,
 ) -> None:
     """Reproduce the paper: Figures 4-9 (PNG, SVG, CSV), results.nc, report.md/.html.
 
@@ -109,4 +123,5 @@ def reproduce_command(
     command = f"airsusp reproduce --out {out} --points {count}" + (
         f" --engine {engine}" if engine else "") + (
         f" --studies {','.join(names)}" if studies else "")
-    run_and_write(selected, out, engine, quiet, paper=True, command=command)
+    run_and_write(selected, out, engine, quiet, paper=True, command=command,
+                  overwrite=overwrite)

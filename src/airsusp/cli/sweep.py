@@ -8,10 +8,11 @@ from pathlib import Path
 import typer
 
 from airsusp.cli.app import app
-from airsusp.cli.common import parse_number
+from airsusp.cli.common import OVERWRITE_OPTION, parse_number
 from airsusp.cli.reproduce import run_and_write
 from airsusp.engine.dispatch import ENGINES
 from airsusp.errors import ParameterError
+from airsusp.sizes import MAX_RUNS
 from airsusp.studies.spec import available_studies, load_study, shipped_study_text
 
 
@@ -28,6 +29,9 @@ def sweep_command(
     engine: str | None = typer.Option(None, "--engine",
                                       help="Engine: " + ", ".join(ENGINES) + "."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    overwrite: bool = OVERWRITE_OPTION,
+    max_runs: str = typer.Option(str(MAX_RUNS), "--max-runs", metavar="N",
+                                 help="Refuse studies needing more steady-state runs."),
     list_: bool = typer.Option(False, "--list", help="List the shipped study files."),
     show: str | None = typer.Option(None, "--show", metavar="NAME",
                                     help="Print a shipped study file (to copy and edit)."),
@@ -45,6 +49,8 @@ def sweep_command(
         return
     if not studies:
         raise ParameterError("STUDY", None, "one or more study TOML files (or --list, --show)")
+    limit = int(parse_number("max-runs", max_runs, "an integer >= 1", integer=True,
+                             minimum=1, strict_minimum=False))
     loaded = [load_study(s) for s in studies]
     if points is not None:
         count = int(parse_number("points", points, "an integer >= 1", integer=True,
@@ -53,4 +59,5 @@ def sweep_command(
     command = f"airsusp sweep {' '.join(studies)} --out {out}" + (
         f" --points {points}" if points is not None else "") + (
         f" --engine {engine}" if engine else "")
-    run_and_write(loaded, out, engine, quiet, paper=False, command=command)
+    run_and_write(loaded, out, engine, quiet, paper=False, command=command,
+                  overwrite=overwrite, max_runs=limit)

@@ -251,7 +251,8 @@ class Study:
             raise ParameterError("study.model", self.model, "one of " + ", ".join(MODELS))
         if not isinstance(self.base, Parameters):
             raise ParameterError("study.base", self.base, "a Parameters set")
-        self.grid_points()      # every grid point must be a valid parameter set
+        if math.prod(self.shape) <= 100_000:   # a larger grid is refused by its run count
+            self.grid_points()      # every grid point must be a valid parameter set
 
     # ------------------------------------------------------------------------------
     @property
