@@ -14,8 +14,8 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
-__all__ = ["AirsuspError", "ChatteringError", "ParameterError", "PhysicalRangeError",
-           "did_you_mean", "unknown_name"]
+__all__ = ["AirsuspError", "ArgumentTypeError", "ChatteringError", "ParameterError",
+           "PhysicalRangeError", "did_you_mean", "require_type", "unknown_name"]
 
 
 class AirsuspError(Exception):
@@ -40,6 +40,33 @@ class ParameterError(AirsuspError, ValueError):
         self.value = value
         self.allowed = allowed
         super().__init__(f"invalid {name} = {value!r}: allowed {allowed}")
+
+
+class ArgumentTypeError(ParameterError, TypeError):
+    """An argument of the wrong type (``simulate(excitation=1.3)``), named at the entry point.
+
+    Both a :class:`ParameterError` (same message: name, value, what is
+    allowed) and a :class:`TypeError`.
+    """
+
+
+def require_type(name: str, value: object, types: type | tuple[type, ...], allowed: str
+                 ) -> None:
+    """Raise :class:`ArgumentTypeError` naming ``name`` unless ``value`` is one of ``types``.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name.
+    value : object
+        The value given.
+    types : type or tuple of type
+        Accepted types.
+    allowed : str
+        What is accepted, in words.
+    """
+    if not isinstance(value, types):
+        raise ArgumentTypeError(name, value, f"{allowed} (got {type(value).__name__})")
 
 
 def did_you_mean(name: str, known: Iterable[str]) -> str:

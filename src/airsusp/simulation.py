@@ -6,9 +6,11 @@ import numpy as np
 
 from airsusp.control import get_controller
 from airsusp.engine.cases import Case
+from airsusp.geometry import finite_number
 from airsusp.models import get_model
 from airsusp.params import Parameters
 from airsusp.result import SimulationResult
+from airsusp.sizes import check_samples
 
 __all__ = ["simulate"]
 
@@ -50,6 +52,8 @@ def simulate(params: Parameters, excitation, duration: float, controller: str = 
         Time, named states, inputs, valve diameter, switch times, parameters.
     """
     from airsusp.engine.reference import simulate_reference  # scipy.integrate: 0.3 s to import
+
+    check_samples(finite_number("duration", duration), finite_number("sample_rate", sample_rate))
 
     case = Case(params, excitation, get_controller(controller), get_model(model))
     return simulate_reference(case, duration, sample_rate, rtol, method, initial_state)

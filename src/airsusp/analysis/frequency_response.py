@@ -55,7 +55,13 @@ def validate_frequencies(frequency: float | Sequence[float] | np.ndarray) -> np.
         The frequencies [Hz]; ParameterError for an empty, non-finite or
         non-positive entry.
     """
-    values = np.atleast_1d(np.asarray(frequency, dtype=float))
+    if isinstance(frequency, str | bytes | bool):
+        raise ParameterError("frequency", frequency, "one or more frequencies > 0 [Hz]")
+    try:
+        values = np.atleast_1d(np.asarray(frequency, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError("frequency", frequency,
+                             "one or more frequencies > 0 [Hz]") from None
     if values.ndim != 1 or values.size == 0:
         raise ParameterError("frequency", frequency, "one or more frequencies > 0 [Hz]")
     for f in values:

@@ -93,7 +93,9 @@ def optimize_command(
     amplitude_m = _positive("amplitude", amplitude, "m")
     frequency = None
     if freq or fmin is not None or fmax is not None or points is not None:
-        frequency = frequency_grid(freq, fmin or "0.5", fmax or "5", points or "12")
+        frequency = frequency_grid(freq, "0.5" if fmin is None else fmin,
+                                   "5" if fmax is None else fmax,
+                                   "12" if points is None else points)
     if objective == "peak":
         chosen = PeakTransmissibility(
             frequency=None if frequency is None else tuple(frequency),

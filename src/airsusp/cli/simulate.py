@@ -65,9 +65,10 @@ def simulate_command(
     rate = parse_number("sample-rate", sample_rate, "a finite rate > 0 [Hz]", minimum=0.0)
     if out.suffix.lower() not in (".csv", ".nc"):
         raise ParameterError("out", str(out), "a file ending in .csv or .nc")
+    speed_m_s = parse_number("speed", speed, "a finite speed > 0 [m/s]", minimum=0.0)
+    seed_n = int(parse_number("seed", seed, "an integer >= 0", integer=True, minimum=0,
+                              strict_minimum=False))
     if road is not None:
-        speed_m_s = parse_number("speed", speed, "a finite speed > 0 [m/s]", minimum=0.0)
-        seed_n = int(parse_number("seed", seed, "an integer", integer=True))
         excitation = parse_road(road, speed_m_s, duration_s, seed=seed_n)
     else:
         excitation = build_excitation(input_kind, frequency_hz, amplitude_m)

@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 
 from airsusp.control import ValveLaw, get_controller
-from airsusp.errors import ParameterError
+from airsusp.errors import ArgumentTypeError, ParameterError, require_type
+from airsusp.excitation import HARMONIC, SAMPLED
 from airsusp.models import ModelSpec, get_model
 from airsusp.params import Parameters
 
@@ -30,6 +31,11 @@ class Case:
     model: ModelSpec = field(default_factory=lambda: get_model("quarter1"))
 
     def __post_init__(self) -> None:
+        require_type("params", self.params, Parameters, "a Parameters set")
+        if getattr(self.excitation, "kind", None) not in (HARMONIC, SAMPLED) or not callable(
+                getattr(self.excitation, "arrays", None)):
+            raise ArgumentTypeError("excitation", self.excitation,
+                                    "an excitation (Sine, Multisine, Sampled or a road)")
         object.__setattr__(self, "controller", get_controller(self.controller))
         object.__setattr__(self, "model", get_model(self.model))
 

@@ -14,7 +14,7 @@ from collections import UserDict
 from collections.abc import Callable, Sequence
 
 from airsusp.engine.cases import Case, SteadyOptions, SteadyState
-from airsusp.errors import ParameterError
+from airsusp.errors import ParameterError, require_type
 
 __all__ = ["DEFAULT_ENGINE", "ENGINES", "EngineRegistry", "run_steady_states"]
 
@@ -53,6 +53,8 @@ def run_steady_states(cases: Sequence[Case], options: SteadyOptions | None = Non
                       engine: str | None = None,
                       progress: Callable[[int], None] | None = None) -> list[SteadyState]:
     """Steady states of many cases on the named engine (default: the fastest available)."""
+    if options is not None:
+        require_type("options", options, SteadyOptions, "a SteadyOptions or None")
     name = engine or DEFAULT_ENGINE
     if name not in ENGINES:
         raise ParameterError("engine", name, "one of " + ", ".join(ENGINES))

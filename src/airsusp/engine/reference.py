@@ -27,6 +27,7 @@ from airsusp.engine.cases import Case, SteadyOptions, SteadyState
 from airsusp.engine.periodicity import detect_period_multiple, fourier_coefficient
 from airsusp.errors import STATUS_CHATTER, STATUS_NONFINITE, ParameterError, PhysicalRangeError
 from airsusp.excitation import HARMONIC, excitation_input
+from airsusp.geometry import finite_number
 from airsusp.models.layout import pack_geometry, pack_parameters
 from airsusp.params import parameters_to_mapping
 from airsusp.result import SimulationResult
@@ -450,9 +451,11 @@ def simulate_reference(case: Case, duration: float, sample_rate: float = 1000.0,
     -------
     SimulationResult
     """
-    if not (np.isfinite(duration) and duration > 0):
+    duration = finite_number("duration", duration)
+    sample_rate = finite_number("sample_rate", sample_rate)
+    if duration <= 0:
         raise ParameterError("duration", duration, "> 0 [s]")
-    if not (np.isfinite(sample_rate) and sample_rate > 0):
+    if sample_rate <= 0:
         raise ParameterError("sample_rate", sample_rate, "> 0 [Hz]")
     integrator = _Integrator(case, rtol, method)
     y0 = (integrator.initial_state() if initial_state is None
