@@ -11,7 +11,11 @@ Two kinds of failure matter to a user:
 
 from __future__ import annotations
 
-__all__ = ["AirsuspError", "ChatteringError", "ParameterError", "PhysicalRangeError"]
+import difflib
+from collections.abc import Iterable
+
+__all__ = ["AirsuspError", "ArgumentTypeError", "ChatteringError", "ParameterError",
+           "PhysicalRangeError", "did_you_mean", "require_type", "unknown_name"]
 
 
 class AirsuspError(Exception):
@@ -36,6 +40,61 @@ class ParameterError(AirsuspError, ValueError):
         self.value = value
         self.allowed = allowed
         super().__init__(f"invalid {name} = {value!r}: allowed {allowed}")
+
+
+class ArgumentTypeError(ParameterError, TypeError):
+    """An argument of the wrong type (``simulate(excitation=1.3)``), named at the entry point.
+
+    Both a :class:`ParameterError` (same message: name, value, what is
+    allowed) and a :class:`TypeError`.
+    """
+
+
+def require_type(name: str, value: object, types: type | tuple[type, ...], allowed: str
+                 ) -> None:
+    """Raise :class:`ArgumentTypeError` naming ``name`` unless ``value`` is one of ``types``.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name.
+    value : object
+        The value given.
+    types : type or tuple of type
+        Accepted types.
+    allowed : str
+        What is accepted, in words.
+    """
+    if not isinstance(value, types):
+        raise ArgumentTypeError(name, value, f"{allowed} (got {type(value).__name__})")
+
+
+def did_you_mean(name: str, known: Iterable[str]) -> str:
+    """`` (did you mean 'mass'?)`` for the closest known name, or ``""`` if none is close."""
+    close = difflib.get_close_matches(str(name), list(known), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def unknown_name(name: str, value: object, known: Iterable[str], where: str = ""
+                 ) -> ParameterError:
+    """The error for a misspelt or unknown parameter name, suggesting the closest one.
+
+    Parameters
+    ----------
+    name : str
+        The name as given.
+    value : object
+        The value given with it.
+    known : iterable of str
+        Every accepted name.
+    where : str
+        Where the name was read (a file, ``--set``), for the message.
+    """
+    known = list(known)
+    hint = did_you_mean(name, known)
+    place = f" in {where}" if where else ""
+    listing = "" if hint else "; known: " + ", ".join(known)
+    return ParameterError(name, value, f"a known parameter name{place}{hint}{listing}")
 
 
 # Status codes returned by the compiled right-hand sides (0 = fine).

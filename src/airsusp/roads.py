@@ -48,6 +48,7 @@ import numpy as np
 
 from airsusp.errors import ParameterError
 from airsusp.excitation import Sampled
+from airsusp.sizes import check_samples
 
 __all__ = [
     "ISO8608_CLASSES",
@@ -81,8 +82,14 @@ ROAD_SYNTAX = (
 BUMP_SHAPES = ("half-sine", "cosine")
 
 
+#: Memory per sample while a road is built (time, profile, spectrum, window) [bytes].
+ROAD_SAMPLE_BYTES = 128
+
+
 def _finite(name: str, value, allowed: str, positive: bool = False,
             nonzero: bool = False) -> float:
+    if isinstance(value, bool | str | bytes):
+        raise ParameterError(name, value, allowed + " (a number, not a boolean or a string)")
     try:
         number = float(value)
     except (TypeError, ValueError):
@@ -247,8 +254,8 @@ def iso8608_profile(road_class: str, speed: float, duration: float, seed: int = 
         raise ParameterError("sample_rate", sample_rate,
                              f"> 4 v n_max = {4.0 * v * n_high:g} [Hz] (at least four "
                              "samples per shortest wavelength)")
-    if not isinstance(seed, int | np.integer) or isinstance(seed, bool):
-        raise ParameterError("seed", seed, "an integer")
+    _check_seed(seed)
+    check_samples(total, rate, ROAD_SAMPLE_BYTES)
     count = int(round(total * rate))
     length = v * count / rate
     dn = 1.0 / length
@@ -287,6 +294,7 @@ def _feature_grid(start: float, passage: float, total: float, rate: float) -> np
     are closer than ``delta``, so a solver whose step limit follows the
     table's spacing is not slowed down by a stray close pair.
     """
+    check_samples(total + passage, rate, ROAD_SAMPLE_BYTES)
     count = max(400, int(math.ceil(passage * rate)))
     delta = passage / count
     uniform = np.arange(int(math.floor(total * rate + 1e-9)) + 1) / rate
@@ -442,6 +450,12 @@ def _field(parts: list[str], index: int, name: str, spec: str) -> float:
                              ) from None
 
 
+def _check_seed(seed: int) -> None:
+    """A seed of numpy's generator: an integer >= 0 (numpy refuses negative seeds)."""
+    if not isinstance(seed, int | np.integer) or isinstance(seed, bool) or seed < 0:
+        raise ParameterError("seed", seed, "an integer >= 0")
+
+
 def parse_road(spec: str, speed: float, duration: float, seed: int = 0,
                sample_rate: float | None = None) -> Sampled:
     """Road input from its text form (the CLI's ``--road``).
@@ -471,6 +485,7 @@ def parse_road(spec: str, speed: float, duration: float, seed: int = 0,
     -------
     Sampled
     """
+    _check_seed(seed)
     parts = str(spec).strip().split(":")
     kind = parts[0].strip().lower()
     if kind == "iso8608":

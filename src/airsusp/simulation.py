@@ -8,9 +8,11 @@ from airsusp.control import get_controller
 from airsusp.engine.cases import Case
 from airsusp.engine.timedomain import check_time_options, simulate_many
 from airsusp.errors import PhysicalRangeError
+from airsusp.geometry import finite_number
 from airsusp.models import get_model
 from airsusp.params import Parameters
 from airsusp.result import SimulationResult
+from airsusp.sizes import check_samples
 
 __all__ = ["simulate"]
 
@@ -65,6 +67,7 @@ def simulate(params: Parameters, excitation, duration: float, controller: str = 
     PhysicalRangeError
         The run left the physical range (the time and the state).
     """
+    check_samples(finite_number("duration", duration), finite_number("sample_rate", sample_rate))
     check_time_options(excitation, duration, sample_rate, rtol, method, engine)
     case = Case(params, excitation, get_controller(controller), get_model(model))
     ((_, result),) = simulate_many([case], duration, sample_rate, engine=engine, rtol=rtol,

@@ -23,9 +23,9 @@ from airsusp.analysis.comfort import COMFORT_UNITS
 from airsusp.cli.app import app
 from airsusp.cli.common import (
     CONFIG_OPTION,
+    OVERWRITE_OPTION,
     PRESET_OPTION,
     SET_OPTION,
-    atomic_write,
     build_parameters,
     dump_json,
     echo_err,
@@ -34,6 +34,7 @@ from airsusp.cli.common import (
 from airsusp.errors import ParameterError
 from airsusp.models import MODELS
 from airsusp.params import parameters_to_mapping
+from airsusp.results_folder import ResultsFolder
 from airsusp.roads import ROAD_SYNTAX
 from airsusp.studies.road_spec import RoadStudy
 
@@ -246,6 +247,18 @@ def plot_comparison(payload: dict):
     return fig, axes
 
 
+def _command_line(preset, config, sets, road, speed, duration, model, seed, valves, start,
+                  sample_rate, rtol, out, engine="batch", travel_limit="0.05") -> str:
+    """The command as run, for the manifest."""
+    words = ["airsusp compare", f"--preset {preset}"] + ([f"--config {config}"] if config else [])
+    words += [f"--set {s}" for s in sets]
+    words += [f"--road {road}", f"--speed {speed}", f"--duration {duration}", f"--model {model}",
+              f"--seed {seed}", f"--valves '{valves}'", f"--start {start}",
+              f"--sample-rate {sample_rate}", f"--rtol {rtol}",
+              f"--travel-limit {travel_limit}", f"--engine {engine}", f"--out {out}"]
+    return " ".join(words)
+
+
 @app.command("compare")
 def compare_command(
     preset: str = PRESET_OPTION,
@@ -275,6 +288,7 @@ def compare_command(
     out: Path = typer.Option(Path("compare"), "--out", help="Output folder."),
     json_output: bool = typer.Option(False, "--json", help="Print the JSON on stdout."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    overwrite: bool = OVERWRITE_OPTION,
 ) -> None:
     """Compare every valve law and passive fixed valves on the same road.
 
@@ -299,14 +313,14 @@ def compare_command(
     tolerance = parse_number("rtol", rtol, "a finite tolerance > 0 [-]", minimum=0.0)
     study = comparison_study(params, road, speed_m_s, duration_s, seed_n, model,
                              _valves(valves), start_s, rate, tolerance, limit)
+    folder = ResultsFolder(out, overwrite=overwrite)
+    folder.check()
     with tqdm(total=study.runs, file=sys.stderr, disable=quiet, unit="run",
               dynamic_ncols=True, desc="compare", mininterval=0.2) as bar:
         dataset = run_road_study(study, engine, progress=bar.update)
     payload = comparison_payload(dataset, road, speed_m_s, duration_s, seed_n, model, start_s,
                                  tolerance, params)
     out = Path(out)
-    atomic_write(out / "compare.json", lambda p: p.write_text(dump_json(payload) + "\n"))
-    atomic_write(out / "compare.csv", lambda p: _write_csv(p, payload))
 
     def _figure(path: Path) -> None:
         import matplotlib.pyplot as plt
@@ -315,7 +329,14 @@ def compare_command(
         fig.savefig(path, format="png", dpi=120)
         plt.close(fig)
 
-    atomic_write(out / "compare.png", _figure)
+    folder.write({"compare.json": lambda p: p.write_text(dump_json(payload) + "\n"),
+                  "compare.csv": lambda p: _write_csv(p, payload),
+                  "compare.png": _figure},
+                 {"command": _command_line(preset, config, set_ or [], road, speed, duration,
+                                          model, seed, valves, start, sample_rate, rtol, out,
+                                          engine, travel_limit),
+                  "engine": engine,
+                  "parameters": parameters_to_mapping(params)})
     if json_output:
         sys.stdout.write(dump_json(payload) + "\n")
     else:

@@ -16,10 +16,11 @@ from pathlib import Path
 import typer
 
 from airsusp.cli.app import app
-from airsusp.cli.common import atomic_write, echo_err, parse_number
+from airsusp.cli.common import OVERWRITE_OPTION, echo_err, parse_number
 from airsusp.cli.reproduce import run_and_write
 from airsusp.engine.dispatch import ENGINES
 from airsusp.errors import ParameterError
+from airsusp.sizes import MAX_RUNS, check_run_count
 from airsusp.studies.spec import available_studies, load_study, shipped_study_text
 
 
@@ -37,6 +38,9 @@ def sweep_command(
                                       help="Engine: " + ", ".join(ENGINES) + " (a road "
                                            "study: batch, reference)."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    overwrite: bool = OVERWRITE_OPTION,
+    max_runs: str = typer.Option(str(MAX_RUNS), "--max-runs", metavar="N",
+                                 help="Refuse studies needing more steady-state runs."),
     list_: bool = typer.Option(False, "--list", help="List the shipped study files."),
     show: str | None = typer.Option(None, "--show", metavar="NAME",
                                     help="Print a shipped study file (to copy and edit)."),
@@ -58,6 +62,8 @@ def sweep_command(
         raise ParameterError("STUDY", None, "one or more study TOML files (or --list, --show)")
     from airsusp.studies.road_spec import RoadStudy
 
+    limit = int(parse_number("max-runs", max_runs, "an integer >= 1", integer=True,
+                             minimum=1, strict_minimum=False))
     loaded = [load_study(s) for s in studies]
     roads = [s for s in loaded if isinstance(s, RoadStudy)]
     grids = [s for s in loaded if not isinstance(s, RoadStudy)]
@@ -68,24 +74,36 @@ def sweep_command(
         count = int(parse_number("points", points, "an integer >= 1", integer=True,
                                  minimum=1, strict_minimum=False))
         grids = [s.with_points(count) for s in grids]
+    if roads and (grids or len(roads) > 1):
+        raise ParameterError("STUDY", ", ".join(studies),
+                             "one road study on its own, or any number of grid studies (each "
+                             "run writes one whole results folder)")
     if grids:
         command = f"airsusp sweep {' '.join(studies)} --out {out}" + (
             f" --points {points}" if points is not None else "") + (
             f" --engine {engine}" if engine else "")
-        run_and_write(grids, out, engine, quiet, paper=False, command=command)
+        run_and_write(grids, out, engine, quiet, paper=False, command=command,
+                      overwrite=overwrite, max_runs=limit)
     for study in roads:
-        run_road_and_write(study, out, engine, quiet)
+        run_road_and_write(study, out, engine, quiet, overwrite, limit,
+                           command=f"airsusp sweep {' '.join(studies)} --out {out}" + (
+                               f" --engine {engine}" if engine else ""))
 
 
-def run_road_and_write(study, out: Path, engine: str | None, quiet: bool) -> None:
-    """Run a road study with a progress bar, write its files, print its summary."""
+def run_road_and_write(study, out: Path, engine: str | None, quiet: bool,
+                       overwrite: bool = False, max_runs: int = MAX_RUNS,
+                       command: str = "") -> None:
+    """Run a road study with a progress bar, write its folder whole, print its summary."""
     from tqdm import tqdm
 
+    from airsusp.params import parameters_to_mapping
+    from airsusp.results_folder import ResultsFolder
     from airsusp.studies.road_output import road_summary_table, road_writers
     from airsusp.studies.road_runner import failures, run_road_study
 
-    if out.exists() and not out.is_dir():
-        raise ParameterError("out", str(out), "a directory (it is a file)")
+    folder = ResultsFolder(out, overwrite=overwrite)
+    folder.check()
+    check_run_count(study.runs, max_runs)
     start = time.perf_counter()
     with tqdm(total=study.runs, file=sys.stderr, disable=quiet, unit="run",
               dynamic_ncols=True, desc=study.name, mininterval=0.5) as bar:
@@ -93,8 +111,8 @@ def run_road_and_write(study, out: Path, engine: str | None, quiet: bool) -> Non
     wall = time.perf_counter() - start
     dataset.attrs["wall_time_s"] = round(wall, 2)
     writers = road_writers(dataset)
-    for name, write in writers.items():
-        atomic_write(out / name, write)
+    folder.write(writers, {"command": command, "engine": engine or "batch",
+                           "parameters": parameters_to_mapping(study.base)})
     sys.stdout.write(road_summary_table(dataset) + "\n")
     failed = failures(dataset)
     echo_err(f"{study.name}: {study.runs} runs in {wall:.1f} s, {len(failed)} failed; wrote "

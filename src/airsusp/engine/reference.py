@@ -27,9 +27,11 @@ from airsusp.engine.cases import Case, SteadyOptions, SteadyState
 from airsusp.engine.periodicity import detect_period_multiple, fourier_coefficient
 from airsusp.errors import STATUS_CHATTER, STATUS_NONFINITE, ParameterError, PhysicalRangeError
 from airsusp.excitation import HARMONIC, excitation_input
+from airsusp.geometry import finite_number
 from airsusp.models.layout import pack_geometry, pack_parameters
 from airsusp.params import parameters_to_mapping
 from airsusp.result import SimulationResult
+from airsusp.sizes import check_samples
 
 __all__ = [
     "input_scales",
@@ -238,6 +240,8 @@ class _Integrator:
                 if self.violation is None or np.all(np.isfinite(state)):
                     self.violation = (status, time, state.copy())
                 derivative[:] = np.nan
+            else:
+                self.last_evaluated = (time, state)  # the latest state inside the range
             return derivative
 
         return fun
@@ -294,6 +298,7 @@ class _Integrator:
                 break
             events = self._events(t) if switching else None
             self.violation = None
+            self.last_evaluated = None
             count = int(np.searchsorted(sample_times, t_stop, side="right")) - filled
             segment_times = sample_times[filled:filled + count]
             # The state at t_stop is needed exactly: it is the next start.
@@ -307,9 +312,11 @@ class _Integrator:
                     status, when, state = self.violation
                     raise PhysicalRangeError.from_status(
                         status, when, dict(zip(names, state, strict=True)))
+                # The state where the solver gave up (its last evaluation
+                # inside the range), not the segment's start.
+                when, state = getattr(self, "last_evaluated", None) or (t, y)
                 raise PhysicalRangeError(f"integrator failed: {solution.message}",
-                                         float(solution.t[-1]) if np.size(solution.t) else t,
-                                         dict(zip(names, y, strict=True)))
+                                         float(when), dict(zip(names, state, strict=True)))
             got = np.asarray(solution.t).size
             rows = np.asarray(solution.y).reshape(y.size, got).T
             kept = min(got, count)
@@ -444,9 +451,11 @@ def simulate_reference(case: Case, duration: float, sample_rate: float = 1000.0,
     -------
     SimulationResult
     """
-    if not (np.isfinite(duration) and duration > 0):
+    duration = finite_number("duration", duration)
+    sample_rate = finite_number("sample_rate", sample_rate)
+    if duration <= 0:
         raise ParameterError("duration", duration, "> 0 [s]")
-    if not (np.isfinite(sample_rate) and sample_rate > 0):
+    if sample_rate <= 0:
         raise ParameterError("sample_rate", sample_rate, "> 0 [Hz]")
     integrator = _Integrator(case, rtol, method)
     y0 = (integrator.initial_state() if initial_state is None
@@ -459,6 +468,7 @@ def simulate_reference(case: Case, duration: float, sample_rate: float = 1000.0,
         raise ParameterError("initial_state", f"shape {y0.shape}",
                              f"{len(integrator.state_names)} values: "
                              + ", ".join(integrator.state_names))
+    check_samples(duration, sample_rate)
     count = int(np.floor(duration * sample_rate + 1e-9)) + 1
     times = np.arange(count) / sample_rate
     mode = integrator.start(0.0, y0, keep_valve=given_valve)

@@ -64,6 +64,8 @@ from airsusp.params import (
     Parameters,
     load_preset,
 )
+from airsusp.sizes import check_frequencies
+from airsusp.tomlfile import read_text
 
 __all__ = [
     "DISPLAY_UNITS",
@@ -253,7 +255,8 @@ class Study:
             raise ParameterError("study.model", self.model, "one of " + ", ".join(MODELS))
         if not isinstance(self.base, Parameters):
             raise ParameterError("study.base", self.base, "a Parameters set")
-        self.grid_points()      # every grid point must be a valid parameter set
+        if math.prod(self.shape) <= 100_000:   # a larger grid is refused by its run count
+            self.grid_points()      # every grid point must be a valid parameter set
 
     # ------------------------------------------------------------------------------
     @property
@@ -300,6 +303,7 @@ class Study:
         """The same study on ``points`` log-spaced frequencies over its range."""
         if isinstance(points, bool) or not isinstance(points, int | np.integer) or points < 1:
             raise ParameterError("points", points, "an integer >= 1")
+        check_frequencies("points", points, points)
         low, high = self.frequency[0], self.frequency[-1]
         grid = np.geomspace(low, high, int(points)) if points > 1 and high > low \
             else np.array([low])
@@ -367,6 +371,7 @@ def _frequency_grid(table: dict[str, Any]) -> tuple[float, ...]:
         numbers[key] = value
     if not isinstance(numbers["points"], int):
         raise ParameterError("frequency.points", numbers["points"], "an integer >= 1")
+    check_frequencies("frequency.points", numbers["points"], numbers["points"])
     if numbers["max"] <= numbers["min"]:
         raise ParameterError("frequency.max", numbers["max"], f"> min = {numbers['min']} [Hz]")
     grid = np.geomspace(numbers["min"], numbers["max"], numbers["points"]) \
@@ -492,7 +497,7 @@ def load_study(study: str | Path) -> Any:
     if path.suffix == ".toml" or path.exists():
         if not path.is_file():
             raise ParameterError("study", str(path), "an existing study TOML file")
-        text = path.read_text()
+        text = read_text(path, "study")
         where = str(path)
     else:
         text = shipped_study_text(str(study))
