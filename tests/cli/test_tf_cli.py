@@ -71,7 +71,8 @@ def test_tf_writes_outputs(tmp_path, capsys):
     (["--freq", "-2"], "freq"),
     (["--freq", "abc"], "freq"),
     (["--config", "/nonexistent/file.toml"], "config"),
-    (["--method", "chirp"], "method"),
+    (["--method", "chirp"], "input"),
+    (["--input", "chirp"], "input"),
     (["--engine", "warp"], "engine"),
 ])
 def test_bad_input_exits_2_with_one_line(capsys, args, word):

@@ -12,6 +12,11 @@ Every H carries ``period_multiple``: the response period in input periods
 (1, 2, 3 ...), or 0 where no periodic response was found (then H is the DFT
 over the last input period, which depends on the window: flagged, never a
 steady-state value).
+
+Every H also carries ``phase`` [deg]: the phase of the body displacement's
+fundamental relative to the input's, ``angle(Z / Z0)`` in [-180, 180], with
+``z ~ Re(Z e^{i 2 pi f t})``. Negative: the body lags the input (0 at low
+frequency, about -90 deg past the resonance of a spring-damper body).
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ import numpy as np
 
 from airsusp.control import get_controller
 from airsusp.engine import dispatch
-from airsusp.engine.cases import Case, SteadyOptions
+from airsusp.engine.cases import Case, SteadyOptions, SteadyState
 from airsusp.errors import ParameterError
 from airsusp.excitation import Multisine, Sine
 from airsusp.models import get_model
@@ -101,9 +106,10 @@ def frequency_response(params: Parameters, frequency: float | Sequence[float] | 
     Returns
     -------
     xarray.DataArray
-        ``H`` against ``frequency`` [Hz], with coordinate ``period_multiple``
-        (0: not periodic) and attributes naming method, controller, model,
-        amplitude [m] and the parameter set (JSON).
+        ``H`` against ``frequency`` [Hz], with coordinates ``period_multiple``
+        (0: not periodic) and ``phase`` [deg] (of Z relative to Z0, negative
+        when the body lags; module docstring), and attributes naming method,
+        controller, model, amplitude [m] and the parameter set (JSON).
     """
     return frequency_response_values(
         params, frequency, controller=controller, amplitude=amplitude, method=method,
@@ -115,13 +121,15 @@ def frequency_response(params: Parameters, frequency: float | Sequence[float] | 
 class FrequencyResponse:
     """H(f) as plain arrays: what :func:`frequency_response` returns as a DataArray.
 
-    ``frequency`` [Hz], ``H`` [-] and ``period_multiple`` (0: not periodic)
+    ``frequency`` [Hz], ``H`` [-], ``phase`` [deg] (of Z relative to Z0,
+    negative when the body lags) and ``period_multiple`` (0: not periodic)
     are arrays of one length; the rest labels the computation (``parameters``
     is the parameter set as JSON).
     """
 
     frequency: np.ndarray
     H: np.ndarray
+    phase: np.ndarray
     period_multiple: np.ndarray
     method: str
     controller: str
@@ -140,7 +148,10 @@ class FrequencyResponse:
                     "period_multiple": ("frequency", self.period_multiple,
                                         {"description": "response period in input periods; "
                                                         "0 = not periodic "
-                                                        "(H window-dependent)"})},
+                                                        "(H window-dependent)"}),
+                    "phase": ("frequency", self.phase,
+                              {"units": "degree", "long_name": "phase of Z relative to Z0 "
+                               "(fundamental; negative: the body lags the input)"})},
             name="H",
             attrs={"long_name": "transfer function of vertical displacement |Z|/|Z0|",
                    "units": "1", "method": self.method, "controller": self.controller,
@@ -177,6 +188,7 @@ def frequency_response_values(params: Parameters, frequency: float | Sequence[fl
         cases = [Case(params, Sine(float(f), amplitude), law, spec) for f in lines]
         states = dispatch.run_steady_states(cases, options, engine, progress)
         values = np.array([s.transmissibility[0] for s in states])
+        phases = np.array([_phase(s)[0] for s in states])
         multiples = np.array([s.period_multiple or 0 for s in states], dtype=int)
     else:
         if multisine is None:
@@ -190,8 +202,14 @@ def frequency_response_values(params: Parameters, frequency: float | Sequence[fl
                                    progress)
         lines = np.asarray(multisine.lines)
         values = states[0].transmissibility
+        phases = _phase(states[0])
         multiples = np.full(lines.size, states[0].period_multiple or 0, dtype=int)
     return FrequencyResponse(
-        frequency=lines, H=values, period_multiple=multiples, method=method,
+        frequency=lines, H=values, phase=phases, period_multiple=multiples, method=method,
         controller=law.name, model=spec.name, amplitude_m=float(amplitude), engine=engine,
         parameters=json.dumps(parameters_to_mapping(params)))
+
+
+def _phase(state: SteadyState) -> np.ndarray:
+    """Phase of the response relative to the input at each line [deg], in [-180, 180]."""
+    return np.degrees(np.angle(state.response / state.input))

@@ -558,7 +558,8 @@ def linear_transfer_function(params: Parameters,
         ``H`` against ``frequency`` [Hz], with coordinates ``period_multiple``
         (always 1: a linear response has the input's period), ``conductance``
         [kg/(s Pa)], ``pressure_difference_amplitude`` [Pa] (of P_r - P_sp at
-        the given input amplitude) and ``phase`` [rad] of Z/Z0; attributes name
+        the given input amplitude) and ``phase`` [deg] of Z/Z0 (negative: the
+        body lags the input); attributes name
         the method (``linear``), the conductance mode, the closed/open air
         stiffness [N/m] and the parameter set (JSON).
     """
@@ -604,7 +605,9 @@ def linear_transfer_function(params: Parameters,
                 "conductance": ("frequency", values, {"units": "kg/(s Pa)"}),
                 "pressure_difference_amplitude": ("frequency", pressure_amplitude,
                                                   {"units": "Pa"}),
-                "phase": ("frequency", np.angle(body), {"units": "rad"})},
+                "phase": ("frequency", np.degrees(np.angle(body)),
+                          {"units": "degree",
+                           "long_name": "phase of Z relative to Z0 (negative: lags)"})},
         name="H",
         attrs={"long_name": "transfer function of vertical displacement |Z|/|Z0| (linearised)",
                "units": "1", "method": "linear", "conductance_mode": mode,

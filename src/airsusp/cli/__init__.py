@@ -2,7 +2,8 @@
 
 Every module of this package registers its commands on
 :data:`airsusp.cli.app.app`; :func:`main` imports them all, so a new command
-is a new module. Errors in the input exit with code 2 and one line on
+is a new module. A command's result goes to stdout, progress, notices and
+warnings to stderr. Errors in the input exit with code 2 and one line on
 stderr; a simulation that leaves the physical range exits with code 1.
 """
 
@@ -14,14 +15,17 @@ import pkgutil
 import sys
 
 import typer
+from typer._click.exceptions import NoArgsIsHelpError
 
 from airsusp.cli.app import app
+from airsusp.cli.helptext import tidy_help
 from airsusp.errors import AirsuspError, ParameterError
 
 __all__ = ["app", "main"]
 
-# Options that take one or more values, argparse style (``--freq 1 2 3``).
-_MULTI_VALUE_OPTIONS = ("--freq",)
+# Options that take one or more values, argparse style (``--frequency 1 2 3``),
+# where a command declares them repeatable.
+_MULTI_VALUE_OPTIONS = ("--frequency", "--freq")
 
 
 def _is_number(token: str) -> bool:
@@ -32,14 +36,16 @@ def _is_number(token: str) -> bool:
     return True
 
 
-def expand_multi_value_options(argv: list[str]) -> list[str]:
+def expand_multi_value_options(argv: list[str],
+                               options: tuple[str, ...] | frozenset[str] = _MULTI_VALUE_OPTIONS
+                               ) -> list[str]:
     """Rewrite ``--freq 1 2 3`` as ``--freq 1 --freq 2 --freq 3`` for click."""
     out: list[str] = []
     i = 0
     while i < len(argv):
         token = argv[i]
         out.append(token)
-        if token in _MULTI_VALUE_OPTIONS:
+        if token in options:
             i += 1
             first = True
             while i < len(argv) and (first or not argv[i].startswith("-")
@@ -54,11 +60,37 @@ def expand_multi_value_options(argv: list[str]) -> list[str]:
     return out
 
 
+# Modules of this package that register no command.
+_HELPERS = ("app", "common", "helptext", "progress")
+
+
 def _load_commands() -> None:
     package = sys.modules[__name__]
     for info in pkgutil.iter_modules(package.__path__):
-        if info.name not in ("app", "common"):
+        if info.name not in _HELPERS:
             importlib.import_module(f"{__name__}.{info.name}")
+
+
+def build_command() -> typer.core.TyperGroup:
+    """The click group of every ``airsusp`` command, help texts tidied."""
+    _load_commands()
+    group = typer.main.get_command(app)
+    tidy_help(group)
+    return group
+
+
+def _multi_value_options(group: typer.core.TyperGroup, argv: list[str]) -> frozenset[str]:
+    """The multi-value option names that the command named in ``argv`` repeats.
+
+    (``simulate --frequency`` takes one value: ``--frequency 1 2`` there stays
+    an error rather than silently becoming ``--frequency 2``.)
+    """
+    name = next((token for token in argv if not token.startswith("-")), None)
+    command = group.commands.get(name) if name else None
+    if command is None:
+        return frozenset()
+    return frozenset(opt for param in command.params if getattr(param, "multiple", False)
+                     for opt in param.opts if opt in _MULTI_VALUE_OPTIONS)
 
 
 # Young-generation threshold of the garbage collector in the console script
@@ -91,15 +123,19 @@ def main(argv: list[str] | None = None) -> None:
 
 
 def _main(argv: list[str]) -> None:
-    _load_commands()
-    args = expand_multi_value_options(list(argv))
+    group = build_command()
+    args = expand_multi_value_options(list(argv), _multi_value_options(group, list(argv)))
     try:
-        result = app(args=args, prog_name="airsusp", standalone_mode=False)
+        result = group.main(args=args, prog_name="airsusp", standalone_mode=False)
     except typer.Exit as exc:
         sys.exit(exc.exit_code)
     except typer.Abort:
         print("airsusp: aborted", file=sys.stderr)
         sys.exit(130)
+    except NoArgsIsHelpError as exc:
+        # ``airsusp`` (or a group) without arguments: its help, as written, exit 2.
+        print(exc.format_message(), file=sys.stderr)
+        sys.exit(2)
     except typer.TyperException as exc:
         # Usage errors (unknown option, non-numeric value ...): one line, exit 2.
         message = exc.format_message() if hasattr(exc, "format_message") else str(exc)

@@ -6,6 +6,7 @@ import math
 import sys
 from pathlib import Path
 
+import numpy as np
 import typer
 
 from airsusp.cli.app import app
@@ -16,7 +17,6 @@ from airsusp.cli.common import (
     atomic_write,
     build_parameters,
     dump_json,
-    echo_err,
     frequency_grid,
     parse_number,
 )
@@ -32,7 +32,8 @@ def linear_payload(response, params) -> dict:
     return {
         "frequency_hz": response["frequency"].values,
         "H": response.values,
-        "phase_rad": response["phase"].values,
+        "phase": response["phase"].values,
+        "phase_rad": np.radians(response["phase"].values),
         # JSON has no infinity: a wide-open (infinite) conductance is null.
         "conductance_kg_per_s_pa": [float(g) if math.isfinite(g) else None
                                     for g in response["conductance"].values],
@@ -53,8 +54,9 @@ def linear_command(
     preset: str = PRESET_OPTION,
     config: Path | None = CONFIG_OPTION,
     set_: list[str] | None = SET_OPTION,
-    freq: list[str] | None = typer.Option(None, "--freq", metavar="F [F ...]",
-                                          help="Frequencies [Hz]: --freq F [F ...]."),
+    freq: list[str] | None = typer.Option(None, "--frequency", "--freq", metavar="F [F ...]",
+                                          help="Frequencies [Hz], one or more "
+                                               "(instead of --fmin/--fmax/--points)."),
     fmin: str = typer.Option("0.5", "--fmin", metavar="HZ", help="Lowest frequency [Hz]."),
     fmax: str = typer.Option("30", "--fmax", metavar="HZ", help="Highest frequency [Hz]."),
     points: str = typer.Option("50", "--points", metavar="N",
@@ -69,11 +71,17 @@ def linear_command(
     amplitude: str = typer.Option("0.012", "--amplitude", metavar="M",
                                   help="Input amplitude [m] (for --describing)."),
     model: str = typer.Option("quarter1", "--model", help="quarter1 or quarter2."),
-    json_output: bool = typer.Option(False, "--json", help="Print one JSON object on stdout."),
+    json_output: bool = typer.Option(False, "--json", help="Print one JSON object on stdout "
+                                                           "instead of the table."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG plot (with the "
                                                           "closed and wide-open limits)."),
 ) -> None:
-    """Transfer function H(f) = |Z/Z0| of the linearised model (Zener air spring)."""
+    """Transfer function H(f) = |Z/Z0| of the linearised model (Zener air spring).
+
+    Prints the closed and wide-open air stiffness, then a table on stdout:
+    frequency [Hz], H [-], phase of Z relative to Z0 [deg] (negative: the
+    body lags) and the orifice conductance G [kg/(s Pa)].
+    """
     # Imported here, not at registration: scipy (quad, brentq) and xarray.
     from airsusp.analysis.linear import linear_transfer_function
 
@@ -116,9 +124,11 @@ def linear_command(
     if json_output:
         sys.stdout.write(dump_json(payload) + "\n")
     else:
-        echo_err(f"air stiffness: closed {payload['closed_stiffness_n_per_m']:.6g} N/m, "
-                 f"wide open {payload['open_stiffness_n_per_m']:.6g} N/m")
-        for f, h, g in zip(payload["frequency_hz"], payload["H"],
-                           payload["conductance_kg_per_s_pa"], strict=True):
+        lines = [f"air stiffness: closed {payload['closed_stiffness_n_per_m']:.6g} N/m, "
+                 f"wide open {payload['open_stiffness_n_per_m']:.6g} N/m"]
+        for f, h, p, g in zip(payload["frequency_hz"], payload["H"], payload["phase"],
+                              payload["conductance_kg_per_s_pa"], strict=True):
             text = "inf" if g is None else f"{g:.4g}"
-            echo_err(f"f = {f:9.4f} Hz   H = {h:.6g}   G = {text} kg/(s Pa)")
+            lines.append(f"f = {f:9.4f} Hz   H = {h:.6g}   phase = {p:8.3f} deg   "
+                         f"G = {text} kg/(s Pa)")
+        sys.stdout.write("\n".join(lines) + "\n")

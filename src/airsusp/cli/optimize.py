@@ -15,10 +15,10 @@ from airsusp.cli.common import (
     atomic_write,
     build_parameters,
     dump_json,
-    echo_err,
     frequency_grid,
     parse_number,
 )
+from airsusp.cli.progress import RunProgress
 from airsusp.engine.dispatch import ENGINES
 from airsusp.errors import ParameterError
 from airsusp.params import parameters_to_mapping
@@ -48,7 +48,7 @@ def optimize_command(
     first_guess: bool = typer.Option(True, "--first-guess/--no-first-guess",
                                      help="Seed the scan with the linear describing-function "
                                           "optimum (peak objective)."),
-    freq: list[str] | None = typer.Option(None, "--freq", metavar="F [F ...]",
+    freq: list[str] | None = typer.Option(None, "--frequency", "--freq", metavar="F [F ...]",
                                           help="Frequencies of the peak search [Hz]."),
     fmin: str | None = typer.Option(None, "--fmin", metavar="HZ",
                                     help="Lowest frequency [Hz] (default: resonance band)."),
@@ -69,7 +69,8 @@ def optimize_command(
     start: str = typer.Option("5", "--start", metavar="S",
                               help="Start of the evaluated span [s] (comfort)."),
     seed: str = typer.Option("0", "--seed", metavar="N", help="Seed of a random road."),
-    json_output: bool = typer.Option(False, "--json", help="Print one JSON object on stdout."),
+    json_output: bool = typer.Option(False, "--json", help="Print one JSON object on stdout "
+                                                           "instead of the table."),
     plot: Path | None = typer.Option(None, "--plot",
                                      help="PNG figure of the objective against the diameter."),
 ) -> None:
@@ -109,6 +110,11 @@ def optimize_command(
                               start=parse_number("start", start, "a time >= 0 [s]",
                                                  minimum=0.0, strict_minimum=False),
                               model=model or "quarter2")
+    if objective == "peak":  # the batch engine: a first compile is its own phase
+        from airsusp.engine.warmup import prepare
+
+        with RunProgress() as phase:
+            prepare(engine, notify=phase.notice)
     bar = None
     if sys.stderr.isatty():
         from tqdm import tqdm
@@ -133,14 +139,17 @@ def optimize_command(
     if json_output:
         sys.stdout.write(dump_json(payload) + "\n")
         return
+    lines = []
     for d, v, info in zip(design.diameters, design.values, design.details, strict=True):
         flag = "" if info.get("steady", True) else "   (peak H not a periodic steady "\
             "state: window-dependent)"
-        echo_err(f"d = {d * 1e3:8.4f} mm   {design.objective} = {v:.6g}{flag}")
+        lines.append(f"d = {d * 1e3:8.4f} mm   {design.objective} = {v:.6g}{flag}")
     guess = ("" if design.first_guess is None
              else f", linear first guess {design.first_guess * 1e3:.4g} mm")
     extra = design.best_details.get("peak_frequency_hz")
     where = "" if extra is None else f" at {extra:.4g} Hz"
     unit = "" if design.unit == "-" else f" {design.unit}"
-    echo_err(f"best valve diameter {design.valve_diameter * 1e3:.4g} mm: {design.objective} = "
-             f"{design.value:.6g}{unit}{where} ({design.status}{guess})")
+    lines.append(f"best valve diameter {design.valve_diameter * 1e3:.4g} mm: "
+                 f"{design.objective} = {design.value:.6g}{unit}{where} "
+                 f"({design.status}{guess})")
+    sys.stdout.write("\n".join(lines) + "\n")

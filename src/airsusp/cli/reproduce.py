@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import platform
-import sys
 import time
 from collections.abc import Sequence
 from datetime import UTC, datetime
@@ -13,6 +12,7 @@ import typer
 
 from airsusp.cli.app import app
 from airsusp.cli.common import atomic_write, echo_err, parse_number
+from airsusp.cli.progress import RunProgress
 from airsusp.engine.dispatch import DEFAULT_ENGINE, ENGINES
 from airsusp.errors import ParameterError
 from airsusp.studies.spec import PAPER_STUDIES, Study, paper_studies
@@ -30,13 +30,6 @@ def split_names(values: Sequence[str] | None) -> list[str]:
     return names
 
 
-def _progress(total: int, quiet: bool):
-    from tqdm import tqdm
-
-    return tqdm(total=total, file=sys.stderr, disable=quiet, unit="run", dynamic_ncols=True,
-                desc="airsusp", mininterval=0.5)
-
-
 def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bool,
                   paper: bool, command: str) -> None:
     """Run the studies in one engine call, render everything, then write each file atomically."""
@@ -50,9 +43,12 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
 
     start = time.perf_counter()
     total = count_runs(studies)
-    with _progress(total, quiet) as bar:
-        datasets = run_studies(studies, engine=engine, progress=bar.update)
-    run_time = time.perf_counter() - start
+    # The first compile (if due) is its own phase; the run bar starts with the runs.
+    with RunProgress(total, quiet) as bar:
+        datasets = run_studies(studies, engine=engine, progress=bar.update, notify=bar.notice)
+    timing = next(iter(datasets.values())).attrs if datasets else {}
+    run_time = timing.get("simulation_time", time.perf_counter() - start)
+    compile_time = timing.get("compile_time", 0.0)
     meta = {
         "command": command,
         "airsusp": __version__,
@@ -62,6 +58,7 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
         "stepped-sine points per curve": ", ".join(sorted({str(len(s.frequency))
                                                            for s in studies})),
         "simulation wall time [s]": round(run_time, 2),
+        "compile time [s]": round(compile_time, 2),
         "date (UTC)": datetime.now(UTC).strftime("%Y-%m-%d %H:%M"),
         "python": platform.python_version(),
     }
@@ -75,7 +72,8 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
     verdicts = (" Verdicts: " + ", ".join(f"{n} {s}" for s, n in counts.items()) + ".") \
         if counts else ""
     print(f"airsusp: {total} runs on engine '{meta['engine']}', {len(writers)} files in "
-          f"{out}; wall time {wall:.1f} s (simulation {run_time:.1f} s).{verdicts}")
+          f"{out}; wall time {wall:.1f} s (compile {compile_time:.1f} s, simulation "
+          f"{run_time:.1f} s).{verdicts}")
     if not quiet:
         echo_err(f"report: {out / 'report.html'}")
 

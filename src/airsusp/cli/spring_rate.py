@@ -26,7 +26,6 @@ from airsusp.cli.common import (
     SET_OPTION,
     build_parameters,
     dump_json,
-    echo_err,
     parse_number,
 )
 from airsusp.errors import ParameterError
@@ -75,7 +74,7 @@ def spring_rate_command(
         None, "--half-stroke", metavar="S",
         help="Distance to each published height (default 1/2 in = 0.0127 m)."),
     index: str | None = typer.Option(
-        None, "--index", metavar="N",
+        None, "--polytropic-index", "--index", metavar="N",
         help="Polytropic index (default 1.38 for data, polytropic_index for a preset)."),
     atmospheric: str | None = typer.Option(None, "--atmospheric-pressure", metavar="P",
                                            help="Ambient pressure (default 101325 Pa)."),
@@ -84,7 +83,8 @@ def spring_rate_command(
                                    "or imperial (psi, in^2, in^3, lbf, in)."),
     reservoir: bool = typer.Option(False, "--reservoir",
                                    help="Preset mode: add the reservoir volume (valve open)."),
-    json_output: bool = typer.Option(False, "--json", help="Print one JSON object on stdout."),
+    json_output: bool = typer.Option(False, "--json", help="Print one JSON object on stdout "
+                                                           "instead of the table."),
 ) -> None:
     """Dynamic spring rate and natural frequency at design height (Firestone's formula)."""
     if units not in _UNITS:
@@ -103,7 +103,7 @@ def spring_rate_command(
             raise ParameterError(missing[0], None, "a value (manufacturer data needs "
                                  + ", ".join(f"--{n}" for n in data) + ")")
         n = (FIRESTONE_POLYTROPIC_INDEX if index is None
-             else parse_number("index", index, "1 <= n <= 1.4 [-]"))
+             else parse_number("polytropic-index", index, "1 <= n <= 1.4 [-]"))
         p_atm = _value("atmospheric-pressure", atmospheric, table, "pressure")
         result = spring_rate(
             _value("gauge-pressure", gauge_pressure, table, "pressure"),
@@ -119,7 +119,8 @@ def spring_rate_command(
         source = "manufacturer data"
     else:
         params = build_parameters(preset, config, set_)
-        n = None if index is None else parse_number("index", index, "1 <= n <= 1.4 [-]")
+        n = None if index is None else parse_number("polytropic-index", index,
+                                                    "1 <= n <= 1.4 [-]")
         result = spring_rate_from_parameters(params, half_stroke=stroke, polytropic_index=n,
                                              with_reservoir=reservoir)
         source = f"preset {preset}" + (f" + {config}" if config else "")
@@ -134,9 +135,10 @@ def spring_rate_command(
     if json_output:
         sys.stdout.write(dump_json(payload) + "\n")
         return
-    echo_err(f"spring rate K = {result.rate / rate_factor:.6g} {rate_unit}"
-             + (f" ({result.rate:.6g} N/m)" if units != "si" else ""))
-    echo_err(f"load = {result.load / force_factor:.6g} {force_unit}")
-    echo_err(f"natural frequency f_n = {result.natural_frequency:.4g} Hz "
-             f"({result.natural_frequency * 60:.4g} cpm), n = {result.polytropic_index:g}, "
-             f"half-stroke {result.half_stroke:g} m ({source})")
+    sys.stdout.write(
+        f"spring rate K = {result.rate / rate_factor:.6g} {rate_unit}"
+        + (f" ({result.rate:.6g} N/m)" if units != "si" else "") + "\n"
+        f"load = {result.load / force_factor:.6g} {force_unit}\n"
+        f"natural frequency f_n = {result.natural_frequency:.4g} Hz "
+        f"({result.natural_frequency * 60:.4g} cpm), n = {result.polytropic_index:g}, "
+        f"half-stroke {result.half_stroke:g} m ({source})\n")

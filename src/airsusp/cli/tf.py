@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 
 import typer
@@ -16,29 +17,40 @@ from airsusp.cli.common import (
     atomic_write,
     build_parameters,
     dump_json,
-    echo_err,
     frequency_grid,
     parse_number,
 )
+from airsusp.cli.progress import RunProgress
 from airsusp.control import CONTROLLERS
 from airsusp.engine.cases import SteadyOptions
 from airsusp.engine.dispatch import ENGINES
 from airsusp.errors import ParameterError
 from airsusp.params import Parameters, parameters_to_mapping
 
+#: ``--input`` names: the stepped sine (one sine run per frequency) or the multisine.
+INPUTS = {"sine": "stepped", "stepped": "stepped", "multisine": "multisine"}
 
-def tf_payload(response: FrequencyResponse, params: Parameters) -> dict:
-    """The ``--json`` object of ``airsusp tf``."""
+
+def tf_payload(response: FrequencyResponse, params: Parameters,
+               timing: dict[str, float] | None = None) -> dict:
+    """The ``--json`` object of ``airsusp tf``.
+
+    ``phase`` is the phase of Z relative to Z0 [deg] (negative: the body
+    lags the input); ``timing`` adds ``compile_time`` and
+    ``simulation_time`` [s].
+    """
     multiples = [int(m) if m else None for m in response.period_multiple]
     return {
         "frequency_hz": response.frequency,
         "H": response.H,
+        "phase": response.phase,
         "period_multiple": multiples,
         "controller": response.controller,
         "method": response.method,
         "model": response.model,
         "engine": response.engine,
         "amplitude_m": response.amplitude_m,
+        **(timing or {}),
         "parameters": parameters_to_mapping(params),
     }
 
@@ -50,15 +62,19 @@ def tf_command(
     set_: list[str] | None = SET_OPTION,
     controller: str = typer.Option("fixed", "--controller",
                                    help="Valve law: " + ", ".join(CONTROLLERS) + "."),
-    freq: list[str] | None = typer.Option(None, "--freq", metavar="F [F ...]",
-                                          help="Frequencies [Hz]: --freq F [F ...]."),
+    freq: list[str] | None = typer.Option(None, "--frequency", "--freq", metavar="F [F ...]",
+                                          help="Frequencies [Hz], one or more "
+                                               "(instead of --fmin/--fmax/--points)."),
     fmin: str = typer.Option("0.5", "--fmin", metavar="HZ", help="Lowest frequency [Hz]."),
     fmax: str = typer.Option("30", "--fmax", metavar="HZ", help="Highest frequency [Hz]."),
     points: str = typer.Option("50", "--points", metavar="N",
                                help="Number of log-spaced frequencies."),
     amplitude: str = typer.Option("0.012", "--amplitude", metavar="M",
                                   help="Input amplitude [m]."),
-    method: str = typer.Option("stepped", "--method", help="stepped or multisine."),
+    method: str = typer.Option("sine", "--input", "--method", metavar="sine|multisine",
+                               help="sine: a stepped sine, one run to steady state per "
+                                    "frequency; multisine: the paper's ten-line input, one "
+                                    "run ('stepped' = sine)."),
     model: str = typer.Option("quarter1", "--model", help="quarter1 or quarter2."),
     engine: str | None = typer.Option(None, "--engine",
                                       help="Engine: " + ", ".join(ENGINES) + "."),
@@ -66,16 +82,22 @@ def tf_command(
                                     help="Integrator relative tolerance [-]."),
     tolerance: str | None = typer.Option(None, "--tolerance", metavar="TOL",
                                          help="Steady-state tolerance [-] (>= 10 rtol)."),
-    json_output: bool = typer.Option(False, "--json", help="Print one JSON object on stdout."),
+    json_output: bool = typer.Option(False, "--json", help="Print one JSON object on stdout "
+                                                           "instead of the table."),
     out: Path | None = typer.Option(None, "--out", help="Write the result (.nc, .csv, .json)."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG plot."),
 ) -> None:
-    """Transfer function H(f) = |Z|/|Z0| of the body displacement (docs/model.md section 6)."""
+    """Transfer function H(f) = |Z|/|Z0| of the body displacement (docs/model.md section 6).
+
+    Prints a table on stdout: frequency [Hz], H [-] and the phase of Z
+    relative to Z0 [deg] (negative: the body lags the input).
+    """
     params = build_parameters(preset, config, set_)
     amplitude_m = parse_number("amplitude", amplitude, "a finite amplitude > 0 [m]",
                                minimum=0.0)
-    if method not in ("stepped", "multisine"):
-        raise ParameterError("method", method, "'stepped' or 'multisine'")
+    if method not in INPUTS:
+        raise ParameterError("input", method, "'sine' (stepped sine) or 'multisine'")
+    method = INPUTS[method]
     if engine is not None and engine not in ENGINES:
         raise ParameterError("engine", engine, "one of " + ", ".join(ENGINES))
     frequency = None
@@ -89,11 +111,17 @@ def tf_command(
         option_changes["tolerance"] = parse_number("tolerance", tolerance,
                                                    "a number in (0, 1)", minimum=0.0)
     options = SteadyOptions(**option_changes) if option_changes else None
+    from airsusp.engine.warmup import prepare
+
+    with RunProgress() as phase:  # a first compile: a notice and its own phase on stderr
+        compile_time = prepare(engine, notify=phase.notice)
+    start = time.perf_counter()
     # Plain arrays: xarray is imported only for --out .nc and --plot.
     response = frequency_response_values(params, frequency, controller=controller,
-                                  amplitude=amplitude_m, method=method, model=model,
-                                  engine=engine, options=options)
-    payload = tf_payload(response, params)
+                                         amplitude=amplitude_m, method=method, model=model,
+                                         engine=engine, options=options)
+    timing = {"compile_time": compile_time, "simulation_time": time.perf_counter() - start}
+    payload = tf_payload(response, params, timing)
     if out is not None:
         _write_response(response, payload, out)
     if plot is not None:
@@ -107,17 +135,21 @@ def tf_command(
     if json_output:
         sys.stdout.write(dump_json(payload) + "\n")
     else:
-        for f, h, m in zip(payload["frequency_hz"], payload["H"], payload["period_multiple"],
-                           strict=True):
-            flag = "" if m == 1 else (" (not periodic)" if m is None else f" (period {m}T)")
-            echo_err(f"f = {f:9.4f} Hz   H = {h:.6g}{flag}")
+        lines = [f"f = {f:9.4f} Hz   H = {h:.6g}   phase = {p:8.3f} deg" + (
+                 "" if m == 1 else (" (not periodic)" if m is None else f" (period {m}T)"))
+                 for f, h, p, m in zip(payload["frequency_hz"], payload["H"], payload["phase"],
+                                       payload["period_multiple"], strict=True)]
+        sys.stdout.write("\n".join(lines) + "\n")
 
 
 def _write_response(response: FrequencyResponse, payload: dict, out: Path) -> None:
     suffix = out.suffix.lower()
     if suffix == ".nc":
-        atomic_write(out, lambda p: response.to_dataarray().to_dataset().to_netcdf(
-            p, engine="h5netcdf"))
+        def _netcdf(path: Path) -> None:
+            dataset = response.to_dataarray().to_dataset()
+            dataset.attrs.update({k: payload[k] for k in ("compile_time", "simulation_time")})
+            dataset.to_netcdf(path, engine="h5netcdf")
+        atomic_write(out, _netcdf)
     elif suffix == ".csv":
         def _csv(path: Path) -> None:
             rows = ["frequency_hz,H,period_multiple"]

@@ -16,6 +16,12 @@ compiles in the calling process as before. Set ``AIRSUSP_PARALLEL_COMPILE=0``
 to turn it off.
 
 Run a part by hand: ``python -m airsusp.engine.warmup steady``.
+
+:func:`prepare` is what callers use: it makes an engine ready to run in
+this process (compiles or loads its kernels), first calling ``notify`` with
+:data:`COMPILE_NOTICE` when the kernels are not in the cache, and returns
+the seconds it took, so that compile time and simulation time can be
+reported apart. :func:`kernels_cached` tells whether a compile is due.
 """
 
 from __future__ import annotations
@@ -23,9 +29,14 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["PARTS", "compile_part", "warm_up"]
+__all__ = ["COMPILE_NOTICE", "PARTS", "compile_part", "kernels_cached", "prepare", "warm_up"]
+
+#: What a caller is told before the batch engine compiles (an empty kernel cache).
+COMPILE_NOTICE = "compiling the batch engine, first run only (~20 s)\u2026"
 
 #: The parts compiled in parallel, by name.
 PARTS = ("steady", "integrators")
@@ -96,6 +107,79 @@ def warm_up() -> bool:
     except OSError:
         pass
     return True
+
+
+def _kernel_functions() -> list:
+    """The Python functions of the batch engine that numba caches, one index file each."""
+    from airsusp.engine import batch, batch_radau
+    from airsusp.engine import batch_integrator as I
+    from airsusp.engine import batch_steady as S
+
+    return [S.steady_state_case.py_func, I.advance.py_func, batch_radau.advance_radau.py_func,
+            batch._solve_one, batch._kernel]
+
+
+def kernels_cached() -> bool:
+    """Whether every compiled kernel of the batch engine is in the on-disk cache.
+
+    Reads numba's index file of each (the folder is per package source hash,
+    :mod:`airsusp._numba_cache`); an index that is missing, unreadable or
+    made for other sources means a compile.
+    """
+    from numba.core.caching import FunctionCache
+
+    for function in _kernel_functions():
+        try:
+            index = FunctionCache(function)._cache_file._load_index()
+        except Exception:  # no cache locator, unreadable index: a compile is due
+            return False
+        if not index:
+            return False
+    return True
+
+
+def _prepare_batch(notify: Callable[[str], None] | None) -> None:
+    from airsusp.engine import batch
+
+    if batch._COMPILED:
+        return
+    if notify is not None and not kernels_cached():
+        notify(COMPILE_NOTICE)
+    batch._compiled()
+
+
+#: Engines with compiled kernels to make ready before their first run, by name.
+_PREPARE = {"batch": _prepare_batch}
+
+
+def prepare(engine: str | None = None, notify: Callable[[str], None] | None = None) -> float:
+    """Make an engine ready to run in this process: compile, or load, its kernels.
+
+    Parameters
+    ----------
+    engine : str, optional
+        Engine name (:data:`airsusp.engine.dispatch.ENGINES`); default the
+        default engine. An engine without compiled kernels of its own
+        (``reference``) needs nothing.
+    notify : callable, optional
+        Called with :data:`COMPILE_NOTICE` before a compile (the kernels
+        are not in the cache), before the wait starts.
+
+    Returns
+    -------
+    float
+        Wall time spent compiling or loading the kernels in this call [s]:
+        the first compile (20-35 s), loading them from the cache (0.1-1 s),
+        or 0 when this process has them already.
+    """
+    from airsusp.engine.dispatch import DEFAULT_ENGINE
+
+    step = _PREPARE.get(engine or DEFAULT_ENGINE)
+    if step is None:
+        return 0.0
+    start = time.perf_counter()
+    step(notify)
+    return time.perf_counter() - start
 
 
 if __name__ == "__main__":

@@ -41,6 +41,9 @@ VARIABLE_SUFFIXES = {
     "resonance_status": "_resonance_status",
 }
 
+#: Attributes of the run (from :func:`airsusp.studies.run_studies`) that are global
+#: attributes of ``results.nc``: compile time and simulation time [s].
+TIMING_ATTRS = ("compile_time", "simulation_time")
 _STUDY_ATTRS = ("title", "description", "paper_figure", "model", "amplitude_m",
                 "fixed_valve_at_d_max", "swept_parameters", "legend_units", "engine",
                 "parameters", "parameters_note", "study_toml")
@@ -105,6 +108,9 @@ def combine_results(datasets: Mapping[str, xr.Dataset], attrs: Mapping | None = 
                        "subharmonic, 0 not periodic",
         "studies": ", ".join(datasets),
     })
+    for dataset in datasets.values():  # one engine call: the same timing in every study
+        combined.attrs.update({key: dataset.attrs[key] for key in TIMING_ATTRS
+                               if key in dataset.attrs})
     if attrs:
         combined.attrs.update(dict(attrs))
     return combined

@@ -9,6 +9,7 @@ labelled :class:`xarray.Dataset` objects.
 from __future__ import annotations
 
 import json
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -18,6 +19,7 @@ import xarray as xr
 from airsusp.analysis.resonance import resonance_dataset
 from airsusp.engine.cases import Case, SteadyOptions, SteadyState
 from airsusp.engine.dispatch import run_steady_states
+from airsusp.engine.warmup import prepare
 from airsusp.errors import ParameterError
 from airsusp.excitation import Sine
 from airsusp.params import PARAMETER_UNITS, parameters_to_mapping
@@ -141,7 +143,8 @@ def _study_dataset(study: Study, stepped: list[SteadyState], multisine: list[Ste
 
 def run_studies(studies: Sequence[Study], engine: str | None = None,
                 options: SteadyOptions | None = None,
-                progress: Callable[[int], None] | None = None) -> dict[str, xr.Dataset]:
+                progress: Callable[[int], None] | None = None,
+                notify: Callable[[str], None] | None = None) -> dict[str, xr.Dataset]:
     """Run several studies with ONE engine call and return a Dataset per study.
 
     Parameters
@@ -153,7 +156,10 @@ def run_studies(studies: Sequence[Study], engine: str | None = None,
     options : SteadyOptions, optional
         Steady-state options.
     progress : callable, optional
-        Called with the number of runs finished.
+        Called with 0 when the runs start (after the engine is compiled),
+        then with the number of runs finished.
+    notify : callable, optional
+        Called with a notice before the engine's first (cold) compile.
 
     Returns
     -------
@@ -162,7 +168,9 @@ def run_studies(studies: Sequence[Study], engine: str | None = None,
         (grid dims x ``frequency``), ``H_multisine`` (grid dims x
         ``multisine_frequency``), ``multisine_period_multiple``,
         ``resonant_frequency``, ``peak_H``, ``resonance_status``; attributes
-        with units, the base parameter set and the study TOML.
+        with units, the base parameter set, the study TOML, and
+        ``compile_time`` (compiling or loading the engine's kernels) and
+        ``simulation_time`` (all runs of all studies in this call) [s].
     """
     names = [s.name for s in studies]
     if len(set(names)) != len(names):
@@ -176,9 +184,17 @@ def run_studies(studies: Sequence[Study], engine: str | None = None,
         middle = len(all_cases)
         all_cases.extend(multisine)
         slices.append((start, middle, len(all_cases)))
+    compile_time = prepare(engine, notify)
+    if progress is not None:
+        progress(0)
+    start = time.perf_counter()
     states = run_steady_states(all_cases, options, engine, progress)
-    return {study.name: _study_dataset(study, states[a:b], states[b:c], engine)
-            for study, (a, b, c) in zip(studies, slices, strict=True)}
+    timing = {"compile_time": compile_time, "simulation_time": time.perf_counter() - start}
+    datasets = {study.name: _study_dataset(study, states[a:b], states[b:c], engine)
+                for study, (a, b, c) in zip(studies, slices, strict=True)}
+    for dataset in datasets.values():
+        dataset.attrs.update(timing)
+    return datasets
 
 
 def sweep(study: Study | str | Path, points: int | None = None, engine: str | None = None,
