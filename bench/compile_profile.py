@@ -20,7 +20,9 @@ numba's own compile events (``numba.core.event``):
 
 It then compiles both warm-up parts (:mod:`airsusp.engine.warmup`) and
 runs a one-case batch (anything still missing compiles there), and prints
-one JSON object on stdout: ``total_s`` (wall time of all of it),
+one JSON object on stdout: ``total_s`` (wall time of all of it), ``cpu_s``
+(CPU time of the process, imports included: less sensitive than the wall
+time to the other load of a shared machine),
 ``compile_s`` (sum of the outermost ``numba:compile`` events), ``llvm_s``,
 ``functions`` (name, count, inclusive and exclusive seconds, largest
 exclusive first) and ``passes`` (name, seconds). This is a profile, not a
@@ -32,6 +34,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -100,13 +103,15 @@ def _profile(top: int) -> dict:
     run_batch([Case(load_preset("paper-default"), Sine(1.3, 0.012), get_controller("fixed"),
                     get_model("quarter1"))])
     total = time.perf_counter() - begin
+    cpu = resource.getrusage(resource.RUSAGE_SELF)
     rows = sorted(({"function": name, "count": int(c), "inclusive_s": round(i, 3),
                     "exclusive_s": round(x, 3)} for name, (c, i, x) in functions.items()),
                   key=lambda r: -r["exclusive_s"])
     for row in rows:
         if row["count"] > 1:  # compiled more than once: which argument types
             row["signatures"] = signatures[row["function"]]
-    return {"total_s": round(total, 2), "compile_s": round(outer[0], 2),
+    return {"total_s": round(total, 2), "cpu_s": round(cpu.ru_utime + cpu.ru_stime, 2),
+            "compile_s": round(outer[0], 2),
             "llvm_s": round(llvm.duration if llvm.done else 0.0, 2),
             "functions": rows[:top],
             "passes": [{"pass": name, "seconds": round(s, 3)} for name, s in

@@ -88,3 +88,20 @@ def test_bad_arguments(paper, kwargs, name):
     with pytest.raises(ParameterError) as info:
         frequency_response(paper, **kwargs)
     assert info.value.name == name
+
+
+def test_phase_of_the_fundamental_matches_the_closed_form(paper):
+    # Closed valve, small amplitude: one linear spring (k + closed air stiffness)
+    # and damper; independent truth is the linearised model's closed form
+    # (docs/model.md section 9), phase of Z relative to Z0, negative = lags.
+    from airsusp.analysis.linear import linear_transfer_function
+
+    params = paper.replace(valve_diameter=0.0)
+    f = np.array([0.5, 1.0, 1.8, 4.0])
+    nonlinear = frequency_response(params, f, amplitude=1e-4, engine="reference")
+    closed = linear_transfer_function(params, f, conductance=0.0)
+    assert nonlinear["phase"].attrs["units"] == "degree"
+    np.testing.assert_allclose(nonlinear["phase"].values, closed["phase"].values, atol=0.05)
+    # The body lags more and more: near 0 well below resonance, past -90 above it.
+    assert np.all(np.diff(nonlinear["phase"].values) < 0)
+    assert -10 < nonlinear["phase"].values[0] < 0 and nonlinear["phase"].values[-1] < -90

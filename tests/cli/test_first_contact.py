@@ -16,11 +16,11 @@ from airsusp.cli import build_command, expand_multi_value_options
 
 
 @pytest.mark.parametrize("args, expected", [
-    (["tf", "--freq", "1", "1.3", "--engine", "reference"], "H = 2.72546"),
+    (["tf", "--freq", "1", "1.3"], "H = 2.72545"),
     (["linear", "--freq", "1", "1.3"], "G = "),
     (["spring-rate"], "spring rate K = "),
-    (["optimize", "--objective", "linear-peak", "--scan-points", "3", "--xatol", "0.2"],
-     "best valve diameter"),
+    (["optimize", "--freq", "1.3", "--scan-points", "3", "--xatol", "0.3",
+      "--no-first-guess"], "best valve diameter"),
     (["params"], "[parameters]"),
     (["sweep", "--show", "fig5_damping"], "[study]"),
 ])
@@ -34,7 +34,7 @@ def test_the_result_goes_to_stdout(capsys, args, expected):
 
 
 def test_tf_table_has_one_line_per_frequency(capsys):
-    code, out, _ = run_cli(["tf", "--freq", "1", "1.3", "--engine", "reference"], capsys)
+    code, out, _ = run_cli(["tf", "--freq", "1", "1.3"], capsys)
     lines = out.strip().splitlines()
     assert code == 0 and len(lines) == 2
     assert all("phase = " in line and "deg" in line for line in lines)
@@ -109,7 +109,7 @@ def _json(args, capsys):
      ["--method", "multisine", "--fmin", "1", "--fmax", "3"]),
 ])
 def test_tf_aliases_give_the_same_result(capsys, canonical, alias):
-    base = ["tf", "--engine", "reference", "--set", "valve_diameter=0"]
+    base = ["tf", "--set", "valve_diameter=0"]
     assert _json(base + canonical, capsys) == _json(base + alias, capsys)
 
 
@@ -157,3 +157,37 @@ def test_help_has_no_raw_metavars_and_each_default_once(capsys, command):
             said, shown, _ = record[1].partition("[default:")
             if shown:  # click shows the default: the text must not say it again
                 assert not re.search(r"\bdefault\b", said.lower()), (command, record)
+
+
+# -- the first compile ---------------------------------------------------------------------
+
+
+def test_tf_announces_a_first_compile_on_stderr(monkeypatch, capsys):
+    from airsusp.engine import batch, warmup
+
+    batch._compiled()
+    monkeypatch.setattr(batch, "_COMPILED", [])  # as in a fresh process
+    monkeypatch.setattr(warmup, "kernels_cached", lambda: False)  # ... with a cold cache
+    code, out, err = run_cli(["tf", "--freq", "1.3", "--json"], capsys)
+    assert code == 0
+    lines = err.splitlines()
+    assert lines[0] == "airsusp: " + warmup.COMPILE_NOTICE
+    assert lines[1].startswith("airsusp: compiled in ")
+    payload = json.loads(out)
+    assert payload["compile_time"] > 0 and payload["simulation_time"] > 0
+
+
+def test_tf_says_nothing_when_the_kernels_are_cached(capsys):
+    code, out, err = run_cli(["tf", "--freq", "1.3", "--json"], capsys)
+    assert code == 0 and err == ""
+
+
+def test_run_bar_starts_after_the_compile(capsys):
+    from airsusp.cli.progress import RunProgress
+
+    with RunProgress(total=3, desc="runs") as bar:
+        bar.notice("compiling")
+        bar.update(0)
+        bar.update(3)
+    err = capsys.readouterr().err
+    assert err.index("airsusp: compiling") < err.index("compiled in") < err.index("runs")

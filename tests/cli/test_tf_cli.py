@@ -26,6 +26,10 @@ def test_tf_json_contract(capsys, paper):
     # Value: the reference H at 1.3 Hz (regression value of this model, checked
     # against an rtol 1e-11 run: 2.7254615).
     assert payload["H"][0] == pytest.approx(2.7254615, rel=1e-6)
+    # Phase of Z relative to Z0 [deg] (regression value of this model; the
+    # closed-form check is tests/analysis/test_frequency_response.py).
+    assert payload["phase"][0] == pytest.approx(-66.18, abs=0.01)
+    assert payload["simulation_time"] > 0 and payload["compile_time"] == 0.0
 
 
 def test_tf_not_periodic_is_null(capsys):
@@ -43,6 +47,10 @@ def test_tf_writes_outputs(tmp_path, capsys):
     data = xr.open_dataset(nc, engine="h5netcdf")
     assert data["H"].shape == (3,)
     np.testing.assert_allclose(data["frequency"].values, np.geomspace(1, 2, 3))
+    # The phase of the fundamental [deg] (issue 11), and the two times [s].
+    assert data["phase"].attrs["units"] == "degree" and data["phase"].shape == (3,)
+    assert np.all(data["phase"].values < 0)
+    assert data.attrs["simulation_time"] > 0 and data.attrs["compile_time"] >= 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     code, _, _ = run_cli(["tf", "--freq", "1.3", "--out", str(csv), "--set", "damping=1e4",
                           "--engine", "reference"], capsys)

@@ -33,3 +33,31 @@ def test_warm_up_is_skipped_when_disabled_or_done(monkeypatch, tmp_path):
 def test_unknown_part_is_an_error():
     with pytest.raises(ValueError, match="steady"):
         warmup.compile_part("everything")
+
+
+def test_kernels_cached_reads_the_index_of_this_cache(monkeypatch, tmp_path):
+    import numba
+
+    from airsusp.engine import batch
+
+    batch._compiled()  # this session's cache holds the kernels now
+    assert warmup.kernels_cached() is True
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))  # an empty cache
+    assert warmup.kernels_cached() is False
+
+
+def test_prepare_announces_a_compile_and_times_it(monkeypatch):
+    from airsusp.engine import batch
+
+    batch._compiled()
+    notices = []
+    # Already in this process: nothing to do, nothing said.
+    assert warmup.prepare("batch", notices.append) == 0.0 and notices == []
+    # A process without the kernels and a cold cache: the notice comes first.
+    monkeypatch.setattr(batch, "_COMPILED", [])
+    monkeypatch.setattr(warmup, "kernels_cached", lambda: False)
+    seconds = warmup.prepare(None, notices.append)
+    assert notices == [warmup.COMPILE_NOTICE] and seconds > 0.0
+    assert len(batch._COMPILED) == 2
+    # The scipy reference engine has no kernels of its own to prepare.
+    assert warmup.prepare("reference", notices.append) == 0.0 and len(notices) == 1

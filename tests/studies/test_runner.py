@@ -128,3 +128,17 @@ def test_sweep_accepts_a_shipped_name_and_points(recording_engine):
     assert ds.sizes["frequency"] == 4
     assert ds.attrs["study"] == "fig7_process"
     assert load_study("fig7_process").name == "fig7_process"
+
+
+def test_compile_and_simulation_time_are_attributes(recording_engine):
+    # Issue 11: results.nc gives the compile time and the simulation time apart.
+    starts = []
+    datasets = run_studies(small_studies(), engine="recording",
+                           progress=lambda n: starts.append(n))
+    assert starts[0] == 0  # the runs start after the (here empty) compile
+    for dataset in datasets.values():
+        assert dataset.attrs["compile_time"] == 0.0  # no kernels to compile
+        assert dataset.attrs["simulation_time"] > 0.0
+    combined = combine_results(datasets)
+    assert combined.attrs["compile_time"] == 0.0
+    assert combined.attrs["simulation_time"] == datasets["k"].attrs["simulation_time"]

@@ -121,6 +121,10 @@ _REJECT_FACTOR = 0.2
 #: Probe time after the start, for factors that are zero at the start [s].
 PROBE_TIME = 1e-6
 
+#: Valve mode 0 as an int64, not a literal: a literal argument makes numba compile
+#: a second specialisation of the callee (``derivative``, the valve law) for it.
+MODE_ZERO = np.int64(0)
+
 # Indices of the int64 counters array.
 STEPS = 0
 REJECTED = 1
@@ -231,7 +235,7 @@ def raw_factors(problem, t, y):
     if law == ADD:
         # z'' does not depend on the valve opening: any mode gives it.
         scratch = np.empty(y.shape[0])
-        derivative(problem, t, y, scratch, 0)
+        derivative(problem, t, y, scratch, MODE_ZERO)
         acceleration = scratch[problem[11]]
     return switching_factors(law, y[problem[11]], lower, acceleration,
                              problem[2][L.HYBRID_WEIGHT])
@@ -422,7 +426,7 @@ def begin(problem, fresh, t, y, f0, mode, sample_times, samples, next_sample, co
 @njit(cache=True, no_cpython_wrapper=True)
 def finish(problem, t, y, scratch, counters, violation):
     """The end state checked against the physical range (mode 0, as the reference)."""
-    status = derivative(problem, t, y, scratch, 0)
+    status = derivative(problem, t, y, scratch, MODE_ZERO)
     counters[EVALUATIONS] += 1
     if status != 0:
         record_violation(violation, t, y)
@@ -635,9 +639,9 @@ def advance(problem, switching, fresh, t, t_end, y, K, work, h, signs, rtol, ato
         return t, h, next_sample, status
     previous_error = 1e-4
     last_switch = -1e300
-    rapid = 0
+    rapid = np.int64(0)  # int64, not a literal 0: one specialisation of restart_at_switch
     n_samples = sample_times.shape[0]
-    steps = 0
+    steps = np.int64(0)  # ... and of trial_step
     while t < t_end:
         h, h_try, last, status = trial_step(h, h_max, t, t_end, steps, max_steps, y, violation)
         if status != 0:

@@ -314,7 +314,7 @@ def advance_radau(problem, switching, fresh, t, t_end, y, K, work, h, signs, rto
     if status != 0:
         return t, h, next_sample, status
     last_switch = -1e300
-    rapid = 0
+    rapid = np.int64(0)  # not a literal (one specialisation of restart_at_switch)
     need_jacobian = True
     current_jacobian = False
     eta = 1.0
@@ -323,7 +323,7 @@ def advance_radau(problem, switching, fresh, t, t_end, y, K, work, h, signs, rto
     t_old = t
     h_previous = 0.0  # length of the last accepted step, 0 after a restart
     rejected = False
-    steps = 0
+    steps = np.int64(0)  # not a literal (one specialisation of trial_step)
     while t < t_end:
         h, h_try, last, status = trial_step(h, h_max, t, t_end, steps, max_steps, y, violation)
         if status != 0:

@@ -1102,7 +1102,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                     _spectrum(problem, window, got, pending_j * period, period, spp, lines,
                               response, forcing)
                     _record_result(result_ints, result_floats, final_state, end_state, got,
-                                   SHOT, counters[_EVALUATIONS_COUNTER], simulated,
+                                   np.int64(SHOT), counters[_EVALUATIONS_COUNTER], simulated,
                                    switches / got, pending_radius)
                     return
                 pending = False
@@ -1144,8 +1144,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                     _spectrum(problem, window, ONE, j * period, period, spp, lines, response,
                               forcing)
                     _record_result(result_ints, result_floats, final_state, end_state, ONE,
-                                   EXTRAPOLATED, counters[_EVALUATIONS_COUNTER], simulated,
-                                   float(switches), 0.0)
+                                   np.int64(EXTRAPOLATED), counters[_EVALUATIONS_COUNTER],
+                                   simulated, float(switches), 0.0)
                     return
                 next_extrapolation = j + 2
         # 2. Shooting, where it is cheaper than settling.

@@ -138,17 +138,19 @@ def kernels_cached() -> bool:
     return True
 
 
-def _prepare_batch(notify: Callable[[str], None] | None) -> None:
+def _prepare_batch(notify: Callable[[str], None] | None) -> bool:
     from airsusp.engine import batch
 
     if batch._COMPILED:
-        return
+        return False
     if notify is not None and not kernels_cached():
         notify(COMPILE_NOTICE)
     batch._compiled()
+    return True
 
 
-#: Engines with compiled kernels to make ready before their first run, by name.
+#: Engines with compiled kernels to make ready before their first run, by name: each
+#: step returns whether it had anything to do in this process.
 _PREPARE = {"batch": _prepare_batch}
 
 
@@ -178,8 +180,7 @@ def prepare(engine: str | None = None, notify: Callable[[str], None] | None = No
     if step is None:
         return 0.0
     start = time.perf_counter()
-    step(notify)
-    return time.perf_counter() - start
+    return time.perf_counter() - start if step(notify) else 0.0
 
 
 if __name__ == "__main__":
