@@ -36,11 +36,11 @@ def test_linear_wide_open_is_valid_json(capsys, paper):
 
 def test_linear_plot_and_text(capsys, tmp_path):
     figure = tmp_path / "linear.png"
-    code, _, err = run_cli(["linear", "--points", "5", "--conductance", "1e-6",
+    code, out, _ = run_cli(["linear", "--points", "5", "--conductance", "1e-6",
                             "--plot", str(figure)], capsys)
     assert code == 0
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "closed" in err and err.count("H =") == 5
+    assert "closed" in out and out.count("H =") == 5  # the table is the result: stdout
 
 
 @pytest.mark.parametrize("args,name", [

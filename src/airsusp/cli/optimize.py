@@ -89,7 +89,10 @@ def optimize_command(
     if engine is not None and engine not in ENGINES:
         raise ParameterError("engine", engine, "one of " + ", ".join(ENGINES))
     bounds = (_positive("dmin", dmin, "m"), _positive("dmax", dmax, "m"))
-    count = int(parse_number("scan-points", scan_points, "an integer >= 3", integer=True))
+    if not bounds[0] < bounds[1]:  # checked here too: before any compile
+        raise ParameterError("bounds", bounds, "two diameters 0 < lo < hi [m] (--dmin < --dmax)")
+    count = int(parse_number("scan-points", scan_points, "an integer >= 3", integer=True,
+                             minimum=3, strict_minimum=False))
     tolerance = _positive("xatol", xatol, "-")
     amplitude_m = _positive("amplitude", amplitude, "m")
     frequency = None

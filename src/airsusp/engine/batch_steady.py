@@ -192,7 +192,9 @@ def air_masses(problem, t, x):
     p = problem[2]
     index = problem[12]
     height = p[L.DESIGN_HEIGHT] + _spring_deflection(problem, t, x)
-    volume, _, _, _ = interpolate_geometry(height, problem[3], problem[4], problem[5], True)
+    # np.bool_, not a literal True: one specialisation of interpolate_geometry.
+    volume, _, _, _ = interpolate_geometry(height, problem[3], problem[4], problem[5],
+                                           np.bool_(True))
     spring = air_mass(x[index], volume, p[L.PRESSURE], p[L.POLYTROPIC_INDEX],
                       p[L.GAS_CONSTANT], p[L.TEMPERATURE])
     reservoir = air_mass(x[index + 1], p[L.RESERVOIR_VOLUME], p[L.PRESSURE],
