@@ -192,7 +192,9 @@ def air_masses(problem, t, x):
     p = problem[2]
     index = problem[12]
     height = p[L.DESIGN_HEIGHT] + _spring_deflection(problem, t, x)
-    volume, _, _, _ = interpolate_geometry(height, problem[3], problem[4], problem[5], True)
+    # np.bool_, not a literal True: one specialisation of interpolate_geometry.
+    volume, _, _, _ = interpolate_geometry(height, problem[3], problem[4], problem[5],
+                                           np.bool_(True))
     spring = air_mass(x[index], volume, p[L.PRESSURE], p[L.POLYTROPIC_INDEX],
                       p[L.GAS_CONSTANT], p[L.TEMPERATURE])
     reservoir = air_mass(x[index + 1], p[L.RESERVOIR_VOLUME], p[L.PRESSURE],
@@ -1102,7 +1104,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                     _spectrum(problem, window, got, pending_j * period, period, spp, lines,
                               response, forcing)
                     _record_result(result_ints, result_floats, final_state, end_state, got,
-                                   SHOT, counters[_EVALUATIONS_COUNTER], simulated,
+                                   np.int64(SHOT), counters[_EVALUATIONS_COUNTER], simulated,
                                    switches / got, pending_radius)
                     return
                 pending = False
@@ -1144,8 +1146,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                     _spectrum(problem, window, ONE, j * period, period, spp, lines, response,
                               forcing)
                     _record_result(result_ints, result_floats, final_state, end_state, ONE,
-                                   EXTRAPOLATED, counters[_EVALUATIONS_COUNTER], simulated,
-                                   float(switches), 0.0)
+                                   np.int64(EXTRAPOLATED), counters[_EVALUATIONS_COUNTER],
+                                   simulated, float(switches), 0.0)
                     return
                 next_extrapolation = j + 2
         # 2. Shooting, where it is cheaper than settling.
