@@ -9,6 +9,7 @@ verdict itself, come from the data.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -16,32 +17,33 @@ from dataclasses import dataclass, field
 import numpy as np
 import xarray as xr
 
+from airsusp.params import PARAMETER_UNITS
+from airsusp.report.units import display_unit, parameter_text
 from airsusp.report.verdicts import (
     AROUND_FACTOR,
+    COINCIDE_TOLERANCE,
     CONFIRMED,
     CONTRADICTED,
+    HIGH_FREQUENCY_FACTOR,
+    INSIGNIFICANT_CHANGE,
     NOT_EVALUATED,
+    NOTICEABLE_CHANGE,
     PARTLY,
+    SIGNIFICANT_CHANGE,
+    Measure,
     combine,
     crossings,
     fraction_verdict,
+    measuring,
     ordering,
     pairwise_trend,
+    record,
     reference_curve,
     steady_H,
 )
-from airsusp.studies.output import study_variable
+from airsusp.studies.output import SYMBOLS, study_variable
 
 __all__ = ["CLAIMS", "Assessment", "Claim", "Evidence", "evaluate_claims"]
-
-#: "Did not significantly affect": a relative change up to this is insignificant [-].
-INSIGNIFICANT_CHANGE = 0.10
-#: A relative change above this is significant (in between: partly) [-].
-SIGNIFICANT_CHANGE = 0.25
-#: "Coincide": two curves within this relative difference [-].
-COINCIDE_TOLERANCE = 0.10
-#: "Above the resonance" for the control claims starts at this multiple of f_r [-].
-HIGH_FREQUENCY_FACTOR = 2.0
 
 
 @dataclass(frozen=True)
@@ -55,12 +57,42 @@ class Evidence:
 
 @dataclass(frozen=True)
 class Assessment:
-    """The model's verdict on one claim."""
+    """The model's verdict on one claim.
+
+    Attributes
+    ----------
+    status : str
+        ``confirmed``, ``contradicted``, ``partly`` or ``not evaluated``.
+    finding : str
+        What the data show, with the numbers.
+    evidence : tuple of Evidence
+        The numbers behind it and their variables in ``results.nc``.
+    physics : tuple of str
+        Explanations (each a paragraph; a str is taken as one), shown when
+        the model disagrees; the report prints each paragraph once.
+    headline : str
+        The finding in a few words, for the summary table (default: the finding).
+    measures : tuple of Measure
+        Every measure compared with a threshold (filled by :func:`evaluate_claims`).
+    """
 
     status: str
     finding: str
     evidence: tuple[Evidence, ...] = ()
-    physics: str = ""
+    physics: tuple[str, ...] | str = ()
+    headline: str = ""
+    measures: tuple[Measure, ...] = ()
+
+    def __post_init__(self) -> None:
+        physics = (self.physics,) if isinstance(self.physics, str) else tuple(self.physics)
+        object.__setattr__(self, "physics", tuple(p for p in physics if p))
+        if not self.headline:
+            object.__setattr__(self, "headline", self.finding)
+
+    @property
+    def borderline(self) -> tuple[Measure, ...]:
+        """The measures within the borderline margin of a threshold."""
+        return tuple(m for m in self.measures if m.borderline)
 
 
 @dataclass(frozen=True)
@@ -83,20 +115,32 @@ def _dim(ds: xr.Dataset) -> str:
     return [d for d in ds["H"].dims if d != "frequency"][0]
 
 
+def _swept(dim: str, value) -> str:
+    """A swept value in the report's unit, without the unit (``45`` for 45000 N/m)."""
+    return parameter_text(dim, value, unit=False)
+
+
+def _swept_label(dim: str) -> str:
+    """``k [kN/m]``: the swept parameter's symbol and the report's unit."""
+    if dim == "controller":
+        return "valve law"
+    unit = display_unit(PARAMETER_UNITS.get(dim, ("-", ""))[0])[0]
+    symbol = SYMBOLS.get(dim, dim)
+    return f"{symbol} [{unit}]" if unit not in ("", "-") else symbol
+
+
 def _values_text(ds: xr.Dataset, dim: str, quantity: str, unit: str = "") -> str:
     order = np.argsort(ds[dim].values)
     parts = []
     for i in order:
-        value = ds[dim].values[i]
-        shown = value if isinstance(value, str) else f"{float(value):g}"
-        parts.append(f"{shown}: {_fmt(float(ds[quantity].values[i]))}{unit}")
+        parts.append(f"{_swept(dim, ds[dim].values[i])}: "
+                     f"{_fmt(float(ds[quantity].values[i]))}{unit}")
     return "; ".join(parts)
 
 
 def _resonance_evidence(name: str, ds: xr.Dataset) -> list[Evidence]:
     dim = _dim(ds)
-    unit = ds[dim].attrs.get("units", "")
-    label = f"{dim} [{unit}]" if unit and dim != "controller" else dim
+    label = _swept_label(dim)
     return [
         Evidence(f"resonant frequency [Hz] by {label}",
                  _values_text(ds, dim, "resonant_frequency"),
@@ -116,8 +160,9 @@ def _crossing_evidence(name: str, ds: xr.Dataset, dim: str) -> Evidence:
     parts = []
     for a, b, points in crossings(ds, dim):
         where = ", ".join(f"{p:.3g}" for p in points) or "none"
-        parts.append(f"{values[a]:g} vs {values[b]:g}: {where} Hz")
-    return Evidence("frequencies where adjacent curves cross", "; ".join(parts),
+        parts.append(f"{_swept(dim, values[a])} vs {_swept(dim, values[b])}: {where} Hz")
+    return Evidence(f"frequencies where adjacent curves cross ({_swept_label(dim)})",
+                    "; ".join(parts),
                     study_variable(name, "H"))
 
 
@@ -144,8 +189,10 @@ def _relative_spread(values: np.ndarray) -> float:
     return float((values.max() - values.min()) / np.mean(values))
 
 
-def _change_verdict(change: float, small_is_claimed: bool) -> str:
+def _change_verdict(change: float, small_is_claimed: bool,
+                    label: str = "relative change") -> str:
     """Verdict on a claimed (in)significant relative change."""
+    record(label, change, (INSIGNIFICANT_CHANGE, SIGNIFICANT_CHANGE))
     if not np.isfinite(change):
         return NOT_EVALUATED
     if change <= INSIGNIFICANT_CHANGE:
@@ -170,7 +217,8 @@ def _stiffness_below(limit: float):
                           "excitation nears the resonance, so at a given low frequency the "
                           "stiffer suspension, further from its resonance, responds less. "
                           "This fails only where the softer suspension is already past its "
-                          "own peak (above the crossings listed).")
+                          "own peak (above the crossings listed).",
+                          headline=f"H falls with k below {limit:g} Hz: {result.summary()}")
     return evaluate
 
 
@@ -190,7 +238,8 @@ def _rises_above(name: str, dim: str, symbol: str, limit_text: str,
                           + result.text() + ".",
                           (_ordering_evidence(name, f"H rises with {symbol}", result),
                            _crossing_evidence(name, ds, dim), *_resonance_evidence(name, ds)),
-                          physics(last))
+                          physics(last),
+                          headline=f"H rises with {symbol} above {where}: {result.summary()}")
     return evaluate
 
 
@@ -199,7 +248,8 @@ def _stiffness_above(limit_text: str, limit: Callable[[xr.Dataset], float]):
         "fig4_stiffness", "spring_stiffness", "k", limit_text, limit, lambda last: (
             "Curves of two stiffnesses cross once, between their resonances: below the "
             "crossing the stiffer suspension responds less, above it more (above resonance "
-            "H ~ (k + k_air)/(M w^2) grows with k). The stiffest spring resonates highest, "
+            "H ~ (k + k_air)/(M w^2) grows with k, from [1.2]). The stiffest spring "
+            "resonates highest, "
             "so near and just above the soft spring's resonance the soft suspension still "
             "responds most; the order 'stiffer = larger H' holds only above the last "
             f"crossing, {_fmt(last, 3)} Hz here."))
@@ -211,23 +261,27 @@ def _stiffness_resonance(data: Mapping[str, xr.Dataset]) -> Assessment:
     trend = pairwise_trend(ds["resonant_frequency"], "spring_stiffness", +1)
     rise = trend.values[-1] / trend.values[0] - 1.0
     status = trend.status
+    record("relative rise of the resonance, softest to stiffest spring", rise,
+           (SIGNIFICANT_CHANGE,))
     if status == CONFIRMED and rise > SIGNIFICANT_CHANGE:
         status = PARTLY
     return Assessment(status, f"The resonance rises with k at {100 * trend.fraction:.0f} % of "
                       f"the steps; from the softest to the stiffest spring it moves by "
-                      f"{100 * rise:+.0f} % (\"slightly\" read as at most "
+                      f"{100 * rise:+.0f} % (\"slightly\": at most the *significant* threshold, "
                       f"{100 * SIGNIFICANT_CHANGE:.0f} %).",
                       tuple(_resonance_evidence(name, ds)),
                       "The sprung mass rests on the mechanical spring in parallel with the "
-                      "air spring (stiffness n P A dV/dh / V, with the reservoir volume "
-                      "added when the valve is open), so the resonance goes as "
-                      "sqrt((k + k_air)/M): a fourfold k moves it by far more than "
-                      "'slightly' unless k_air dominates.")
+                      "air spring ([1.2]; air stiffness n P A dV/dh / V [9.3], with the "
+                      "reservoir volume added when the valve is open [9.4]), so the "
+                      "resonance goes as sqrt((k + k_air)/M): a fourfold k moves it by far "
+                      "more than 'slightly' unless k_air dominates.",
+                      headline=f"resonance rises with k, by {100 * rise:+.0f} % over the "
+                      "stiffnesses")
 
 
 _STIFFNESS_PEAK_PHYSICS = (
     "With the damping fixed, a stiffer suspension has a lower damping ratio "
-    "c / (2 sqrt(k M)), hence a higher resonance peak.")
+    "c / (2 sqrt(k M)) in [1.2], hence a higher resonance peak.")
 
 
 # -- damping (Figure 5) ----------------------------------------------------------------
@@ -248,7 +302,10 @@ def _damping_peak(direction: int):
                           f"{_fmt(trend.values[0])} at the lowest c, {_fmt(trend.values[-1])} "
                           "at the highest).", tuple(_resonance_evidence(name, ds)),
                           _DAMPING_PEAK_PHYSICS if direction > 0 else
-                          "The peak falls with damping as for any base-excited oscillator.")
+                          "The peak falls with damping as for any base-excited oscillator.",
+                          headline=f"peak H {word} with c at {100 * trend.fraction:.0f} % of "
+                          f"the steps ({_fmt(trend.values[0], 3)} to "
+                          f"{_fmt(trend.values[-1], 3)})")
     return evaluate
 
 
@@ -258,7 +315,7 @@ def _damping_resonance(data: Mapping[str, xr.Dataset]) -> Assessment:
     resonance = ds["resonant_frequency"].values.astype(float)
     spread = _relative_spread(resonance)
     status = _change_verdict(spread, small_is_claimed=True)
-    near = bool(np.all(np.abs(resonance / 1.3 - 1.0) <= SIGNIFICANT_CHANGE / 2))
+    near = bool(np.all((resonance <= 1.3 * AROUND_FACTOR) & (resonance >= 1.3 / AROUND_FACTOR)))
     if status == CONFIRMED and not near:
         status = PARTLY
     mass = _mass(ds)
@@ -267,18 +324,21 @@ def _damping_resonance(data: Mapping[str, xr.Dataset]) -> Assessment:
     zeta = c / (2.0 * np.sqrt(stiffness * mass))
     return Assessment(status, f"Across the damping values the resonance spans "
                       f"{_fmt(np.nanmin(resonance), 3)}-{_fmt(np.nanmax(resonance), 3)} Hz, a "
-                      f"spread of {100 * spread:.0f} % of its mean (insignificant: <= "
-                      f"{100 * INSIGNIFICANT_CHANGE:.0f} %); all within "
-                      f"{100 * SIGNIFICANT_CHANGE / 2:.1f} % of 1.3 Hz: {'yes' if near else 'no'}.",
+                      f"spread of {100 * spread:.0f} % of its mean (*insignificant*: <= "
+                      f"{100 * INSIGNIFICANT_CHANGE:.0f} %); all around 1.3 Hz (within a "
+                      f"factor {AROUND_FACTOR:g}): {'yes' if near else 'no'}.",
                       (*_resonance_evidence(name, ds),
                        Evidence("damping ratio zeta = c / (2 sqrt(M k_eq)), k_eq = M (2 pi "
-                                "f_r)^2", "; ".join(f"{v:g}: {z:.2f}" for v, z in
-                                                    zip(c, zeta, strict=True)),
+                                f"f_r)^2, by {_swept_label('damping')}",
+                                "; ".join(f"{_swept('damping', v)}: {z:.2f}" for v, z in
+                                          zip(c, zeta, strict=True)),
                                 study_variable(name, "resonant_frequency") + ", mass")),
                       "The peak of a damped base-excited oscillator lies below its undamped "
                       "natural frequency and moves down as the damping ratio grows; at the "
                       "damping ratios above (computed from the data) the shift is not "
-                      "negligible for the highest damping.")
+                      "negligible for the highest damping.",
+                      headline=f"resonance spans {_fmt(np.nanmin(resonance), 3)}-"
+                      f"{_fmt(np.nanmax(resonance), 3)} Hz, a {100 * spread:.0f} % spread")
 
 
 def _damping_above(limit_text: str, limit: Callable[[xr.Dataset], float]):
@@ -298,10 +358,10 @@ def _air_stiffness(ds: xr.Dataset) -> np.ndarray:
 
 def _pressure_stiffness_evidence(name: str, ds: xr.Dataset) -> Evidence:
     k_air = _air_stiffness(ds)
-    return Evidence("air-spring dynamic stiffness at resonance, estimated as M (2 pi f_r)^2 "
-                    "- k [kN/m]",
-                    "; ".join(f"{p:g} Pa: {v / 1e3:.4g}" for p, v in
-                              zip(ds["pressure"].values, k_air, strict=True)),
+    return Evidence("air-spring dynamic stiffness at resonance [kN/m], estimated as "
+                    f"M (2 pi f_r)^2 - k, by {_swept_label('pressure')}",
+                    "; ".join(f"{_swept('pressure', p)}: {_swept('spring_stiffness', v)}"
+                              for p, v in zip(ds["pressure"].values, k_air, strict=True)),
                     study_variable(name, "resonant_frequency") + ", mass, spring_stiffness")
 
 
@@ -314,16 +374,18 @@ def _pressure_stiffness(data: Mapping[str, xr.Dataset]) -> Assessment:
     return Assessment(trend.status, f"The air spring's dynamic stiffness at resonance rises "
                       f"with pressure at {100 * trend.fraction:.0f} % of the steps.",
                       (_pressure_stiffness_evidence(name, ds), *_resonance_evidence(name, ds)),
-                      "The air spring's stiffness n P A dV/dh / V is proportional to the "
-                      "static pressure.")
+                      "The air spring's stiffness n P A dV/dh / V [9.3] is proportional to "
+                      "the static pressure.",
+                      headline=f"air-spring stiffness rises with pressure at "
+                      f"{100 * trend.fraction:.0f} % of the steps")
 
 
 def _pressure_peak_physics(ds: xr.Dataset) -> str:
     spread = _relative_spread(ds["peak_H"].values.astype(float))
-    return ("The air spring's stiffness n P A dV/dh / V is proportional to the static "
+    return ("The air spring's stiffness n P A dV/dh / V [9.3] is proportional to the static "
             "pressure, and so is the loss in the valve: at a given pressure ratio the "
-            "orifice's mass flow is proportional to the upstream pressure, so with the "
-            "paper's force law (Eq. 1) the force of the spring-orifice-reservoir system, for "
+            "orifice's mass flow is proportional to the upstream pressure [4.2], so with the "
+            "paper's force law [1.3] the force of the spring-orifice-reservoir system, for "
             "a given motion, scales exactly with P. A higher pressure raises the stiffness "
             "and the valve damping together: the resonance rises while the peak hardly "
             f"changes (peak H spread {100 * spread:.0f} % of its mean over the pressures).")
@@ -337,7 +399,9 @@ def _pressure_resonance_and_peak(data: Mapping[str, xr.Dataset]) -> Assessment:
     return Assessment(combine([frequency.status, peak.status]),
                       f"The resonance rises with pressure at {100 * frequency.fraction:.0f} % "
                       f"of the steps, the peak H at {100 * peak.fraction:.0f} %.",
-                      tuple(_resonance_evidence(name, ds)), _pressure_peak_physics(ds))
+                      tuple(_resonance_evidence(name, ds)), _pressure_peak_physics(ds),
+                      headline=f"resonance rises at {100 * frequency.fraction:.0f} % of the "
+                      f"steps, peak H at {100 * peak.fraction:.0f} %")
 
 
 def _peak_trend(name: str, dim: str, symbol: str, physics: Callable[[xr.Dataset], str]):
@@ -348,7 +412,9 @@ def _peak_trend(name: str, dim: str, symbol: str, physics: Callable[[xr.Dataset]
         return Assessment(trend.status, f"Around the resonance the peak H rises with {symbol} "
                           f"at {100 * trend.fraction:.0f} % of the steps (from "
                           f"{_fmt(trend.values[0])} to {_fmt(trend.values[-1])}).",
-                          tuple(_resonance_evidence(name, ds)), physics(ds))
+                          tuple(_resonance_evidence(name, ds)), physics(ds),
+                          headline=f"peak H rises with {symbol} at "
+                          f"{100 * trend.fraction:.0f} % of the steps")
     return evaluate
 
 
@@ -370,7 +436,8 @@ def _pressure_band(direction: int, where: str):
                           "Like a stiffer mechanical spring, a higher pressure gives a lower "
                           "H below the crossing of two curves and a higher H above it; the "
                           "crossings (listed) lie between the two resonances, so a single "
-                          "boundary at the base resonance fits only approximately.")
+                          "boundary at the base resonance fits only approximately.",
+                          headline=f"H {word} with pressure {text}: {result.summary()}")
     return evaluate
 
 
@@ -383,7 +450,7 @@ def _pressure_conclusion(data: Mapping[str, xr.Dataset]) -> Assessment:
 
 # -- process (Figure 7) ----------------------------------------------------------------
 _PROCESS_PHYSICS = (
-    "The air spring's stiffness is proportional to the index n, so the adiabatic spring "
+    "The air spring's stiffness is proportional to the index n [9.3], so the adiabatic spring "
     "(n = 1.4) is stiffer: like a stiffer spring it gives a lower H below the crossing of "
     "the two curves and a higher H above it. The results section of the paper (adiabatic "
     "better below 1.3 Hz, isothermal better above) matches this; its conclusion states the "
@@ -397,8 +464,9 @@ def _process_peak(data: Mapping[str, xr.Dataset]) -> Assessment:
     change = float(np.nanmax(peaks) / np.nanmin(peaks) - 1.0)
     return Assessment(_change_verdict(change, small_is_claimed=True),
                       f"The peaks H differ by {100 * change:.1f} % between n = 1 and n = 1.4 "
-                      f"(insignificant: <= {100 * INSIGNIFICANT_CHANGE:.0f} %).",
-                      tuple(_resonance_evidence(name, ds)), _PROCESS_PHYSICS)
+                      f"(*insignificant*: <= {100 * INSIGNIFICANT_CHANGE:.0f} %).",
+                      tuple(_resonance_evidence(name, ds)), _PROCESS_PHYSICS,
+                      headline=f"peaks H differ by {100 * change:.1f} %")
 
 
 def _process_band(boundary: str, isothermal_better_below: bool):
@@ -418,7 +486,10 @@ def _process_band(boundary: str, isothermal_better_below: bool):
                           (_ordering_evidence(name, f"{better} lower below {f_b:.3g} Hz", below),
                            _ordering_evidence(name, f"{other} lower above {f_b:.3g} Hz", above),
                            _crossing_evidence(name, ds, "polytropic_index"),
-                           *_resonance_evidence(name, ds)), _PROCESS_PHYSICS)
+                           *_resonance_evidence(name, ds)), _PROCESS_PHYSICS,
+                          headline=f"{better} lower below {f_b:.3g} Hz at "
+                          f"{100 * below.fraction:.0f} %, {other} lower above at "
+                          f"{100 * above.fraction:.0f} % of the steady frequencies")
     return evaluate
 
 
@@ -458,16 +529,17 @@ def valve_optimum(ds: xr.Dataset) -> dict[str, float]:
 
 def _optimum_physics(opt: dict[str, float]) -> str:
     return ("An orifice dissipates the product of the pressure drop across it and the flow "
-            "through it. Closed (d = 0) there is no flow; wide open there is no pressure "
-            "drop: both dissipate nothing, so the dissipation has a maximum (least resonance "
-            "peak) at an intermediate diameter, where the time constant of filling the "
-            "reservoir matches the oscillation period. Here the least peak H is "
+            "through it ([4.2], [4.3]). Closed (d = 0) there is no flow; wide open there "
+            "is no pressure drop: both dissipate nothing, so the dissipation has a maximum "
+            "(least resonance peak) at an intermediate diameter, where the time constant of "
+            "filling the reservoir matches the oscillation period. Here the least peak H is "
             f"{_fmt(opt['peak'])} at d = {opt['diameter'] * 1e3:.3g} mm (grid neighbours "
             f"{opt['lower'] * 1e3:.3g} and {opt['upper'] * 1e3:.3g} mm), against "
             f"{_fmt(opt['closed_peak'])} closed and {_fmt(opt['widest_peak'])} at "
             f"{opt['widest'] * 1e3:.3g} mm. 'Smaller diameter, more dissipation' holds only "
             "above the optimum; below it the opposite holds. The valve also changes the "
-            "stiffness (closed: the spring's volume alone; open: spring plus reservoir), "
+            "stiffness (closed: the spring's volume alone [9.3]; open: spring plus reservoir "
+            "[9.4]), "
             f"which moves the resonance, unlike a damper: from {_fmt(opt['closed_frequency'], 3)}"
             f" Hz closed to {_fmt(opt['widest_frequency'], 3)} Hz at "
             f"{opt['widest'] * 1e3:.3g} mm, with {_fmt(opt['frequency'], 3)} Hz at the "
@@ -486,7 +558,10 @@ def _valve_damper(data: Mapping[str, xr.Dataset]) -> Assessment:
     ds = data[name]
     opt = valve_optimum(ds)
     ends = np.nanmin([opt["closed_peak"], opt["widest_peak"]])
-    dissipates = opt["peak"] < ends * (1 - INSIGNIFICANT_CHANGE / 2)
+    lowering = 1.0 - opt["peak"] / ends
+    record("relative lowering of the peak H by the best opening", lowering,
+           (NOTICEABLE_CHANGE,))
+    dissipates = lowering > NOTICEABLE_CHANGE
     valve_shift = _relative_spread(ds["resonant_frequency"].values.astype(float))
     parts = [CONFIRMED if dissipates else CONTRADICTED]
     evidence = [_valve_optimum_evidence(name, ds, opt), *_resonance_evidence(name, ds)]
@@ -496,9 +571,10 @@ def _valve_damper(data: Mapping[str, xr.Dataset]) -> Assessment:
             "diameters")
     if "fig5_damping" in data:
         damping_shift = _relative_spread(data["fig5_damping"]["resonant_frequency"].values)
-        parts.append(_change_verdict(max(valve_shift - damping_shift, 0.0), True))
+        parts.append(_change_verdict(max(valve_shift - damping_shift, 0.0), True,
+                                     "resonance shift by the valve beyond that by the damper"))
         text += f", against {100 * damping_shift:.0f} % over the damping values (Figure 5)"
-        evidence.append(Evidence("resonant frequency [Hz] by damping [N s/m]",
+        evidence.append(Evidence(f"resonant frequency [Hz] by {_swept_label('damping')}",
                                  _values_text(data["fig5_damping"], "damping",
                                               "resonant_frequency"),
                                  study_variable("fig5_damping", "resonant_frequency")))
@@ -506,7 +582,10 @@ def _valve_damper(data: Mapping[str, xr.Dataset]) -> Assessment:
     if fine_name != name:
         evidence.append(_valve_optimum_evidence(fine_name, fine, valve_optimum(fine)))
     return Assessment(combine(parts), text + ".", tuple(evidence),
-                      _optimum_physics(valve_optimum(fine)))
+                      _optimum_physics(valve_optimum(fine)),
+                      headline=f"peak H {_fmt(opt['peak'], 3)} at an intermediate opening "
+                      f"against {_fmt(ends, 3)} at the better end; resonance moves "
+                      f"{100 * valve_shift:.0f} %")
 
 
 def _valve_peak_rises(data: Mapping[str, xr.Dataset]) -> Assessment:
@@ -518,7 +597,9 @@ def _valve_peak_rises(data: Mapping[str, xr.Dataset]) -> Assessment:
                       f"{100 * trend.fraction:.0f} % of the steps of Figure 8's diameters.",
                       (*_resonance_evidence(name, ds),
                        _valve_optimum_evidence(*_valve_optimum_numbers(data), opt)),
-                      _optimum_physics(opt))
+                      _optimum_physics(opt),
+                      headline=f"peak H rises with d at {100 * trend.fraction:.0f} % of the "
+                      f"steps; least peak at {opt['diameter'] * 1e3:.3g} mm")
 
 
 def _valve_smaller_dissipates(data: Mapping[str, xr.Dataset]) -> Assessment:
@@ -530,7 +611,9 @@ def _valve_smaller_dissipates(data: Mapping[str, xr.Dataset]) -> Assessment:
                       f"{len(trend.values)} diameters of '{name}'; the least peak is at "
                       f"{opt['diameter'] * 1e3:.3g} mm.",
                       (_valve_optimum_evidence(name, ds, opt), *_resonance_evidence(name, ds)),
-                      _optimum_physics(opt))
+                      _optimum_physics(opt),
+                      headline=f"smaller d, lower peak at {100 * trend.fraction:.0f} % of the "
+                      f"steps; least peak at {opt['diameter'] * 1e3:.3g} mm")
 
 
 # -- control (Figure 9) ----------------------------------------------------------------
@@ -571,14 +654,21 @@ def _control_influence(data: Mapping[str, xr.Dataset]) -> Assessment:
     for law in ("direct", "inverted"):
         changes.append(abs(peak[index[law]] / peak[fixed] - 1))
         changes.append(abs(f_r[index[law]] / f_r[fixed] - 1))
-    significant = [c > INSIGNIFICANT_CHANGE / 2 for c in changes]
-    return Assessment(fraction_verdict(float(np.mean(significant))),
+    labels = ("peak H, direct", "resonant frequency, direct", "peak H, inverted",
+              "resonant frequency, inverted")
+    for label, change in zip(labels, changes, strict=True):
+        record(f"relative change from the fixed valve: {label}", change, (NOTICEABLE_CHANGE,))
+    significant = [c > NOTICEABLE_CHANGE for c in changes]
+    return Assessment(fraction_verdict(float(np.mean(significant)),
+                                       "fraction of the four changes that are noticeable"),
                       "Relative change from the fixed valve (peak H, resonant frequency): "
-                      f"direct {100 * changes[0]:.0f} %, {100 * changes[1]:.0f} %; inverted "
-                      f"{100 * changes[2]:.0f} %, {100 * changes[3]:.0f} % (significant: > "
-                      f"{100 * INSIGNIFICANT_CHANGE / 2:.0f} %).",
+                      f"direct {100 * changes[0]:.1f} %, {100 * changes[1]:.1f} %; inverted "
+                      f"{100 * changes[2]:.1f} %, {100 * changes[3]:.1f} % (an effect counts "
+                      f"when *noticeable*: > {100 * NOTICEABLE_CHANGE:.0f} %).",
                       tuple(_control_evidence(name, ds)),
-                      _control_physics(ds))
+                      _control_physics(ds),
+                      headline=f"{sum(significant)} of the 4 changes (peak H and resonance, "
+                      "direct and inverted) are noticeable")
 
 
 def _control_physics(ds: xr.Dataset) -> str:
@@ -597,11 +687,11 @@ def _control_physics(ds: xr.Dataset) -> str:
                      f"{frequency[near]:.3g} Hz")
     unsteady = [law for law, i in index.items()
                 if law != "fixed" and np.any(ds["period_multiple"].values[i] != 1)]
-    text = ("Both laws switch the air spring between two springs: valve closed (the "
-            "spring's own volume: stiff, no flow, no orifice loss) and open at valve_d_max "
-            "(spring plus reservoir: soft). Energy is lost in the orifice, in particular "
-            "after each opening, when the pressure difference built up while it was closed "
-            "is released. "
+    text = ("Both laws ([7.1], [7.2]) switch the air spring between two springs: valve "
+            "closed (the spring's own volume: stiff [9.3], no flow, no orifice loss) and open "
+            "at valve_d_max (spring plus reservoir: soft [9.4]). Energy is lost in the "
+            "orifice, in particular after each opening, when the pressure difference built "
+            "up while it was closed is released. "
             "Which phase of the motion the valve is closed in decides whether switching "
             "adds dissipation and stiffness where it helps; the run gives, against the fixed "
             f"valve's peak H {_fmt(peak[index['fixed']])} at "
@@ -625,7 +715,9 @@ def _control_below(laws: tuple[str, ...]):
                           f"below its resonance ({f_r:.3g} Hz; band up to "
                           f"{AROUND_FACTOR:g} f_r): " + result.text() + ".",
                           (_ordering_evidence(name, f"{who} lower than fixed", result),
-                           *_control_evidence(name, ds)), _control_physics(ds))
+                           *_control_evidence(name, ds)), _control_physics(ds),
+                          headline=f"{who} below fixed up to {band[1]:.3g} Hz: "
+                          + result.summary())
     return evaluate
 
 
@@ -659,15 +751,52 @@ def _coincide(laws: tuple[str, ...]):
                               f"and {who} are all periodic steady states, so whether the "
                               "curves coincide cannot be judged (non-steady points listed).",
                               tuple(_control_evidence(name, ds)), _control_physics(ds))
-        return Assessment(fraction_verdict(fraction), f"Above {HIGH_FREQUENCY_FACTOR:g} f_r "
+        verdict = fraction_verdict(fraction, f"fraction of the steady frequencies above "
+                                   f"{low:.3g} Hz where {who} coincide with the fixed valve")
+        return Assessment(verdict, f"Above {HIGH_FREQUENCY_FACTOR:g} f_r "
                           f"({low:.3g} Hz) H with {who} is within "
-                          f"{100 * COINCIDE_TOLERANCE:.0f} % of the fixed valve's at "
-                          f"{(close & tested).sum()} of {tested.sum()} steady frequencies "
+                          f"{100 * COINCIDE_TOLERANCE:.0f} % of the fixed valve's (*coincide*) "
+                          f"at {(close & tested).sum()} of {tested.sum()} steady frequencies "
                           f"(largest relative difference: "
                           + ", ".join(f"{law} {100 * r:.0f} %" for law, r in
-                                      zip(laws, ratios, strict=True)) + ").",
-                          tuple(_control_evidence(name, ds)), _control_physics(ds))
+                                      zip(laws, ratios, strict=True)) + ")"
+                          + _beyond_tested(ds, frequency[mask], frequency[tested]) + ".",
+                          tuple(_control_evidence(name, ds)), _control_physics(ds),
+                          headline=f"{who} within {100 * COINCIDE_TOLERANCE:.0f} % of fixed at "
+                          f"{(close & tested).sum()} of {tested.sum()} steady frequencies "
+                          f"above {low:.3g} Hz")
     return evaluate
+
+
+def _beyond_tested(ds: xr.Dataset, band: np.ndarray, tested: np.ndarray) -> str:
+    """Where a band was judged on less than its frequencies: say so, and what every law
+    does in the part left out (steady laws against the fixed valve)."""
+    if band.size == 0 or tested.size == 0 or tested[-1] >= band[-1]:
+        return ""
+    index = _controllers(ds)
+    frequency = ds["frequency"].values
+    above = (frequency > tested[-1]) & (frequency <= band[-1])
+    h = steady_H(ds).values
+    fixed = h[index["fixed"]]
+    parts = []
+    for law, i in index.items():
+        if law == "fixed":
+            continue
+        steady = above & np.isfinite(h[i]) & np.isfinite(fixed)
+        unsteady = int((above & ~np.isfinite(h[i])).sum())
+        if steady.any():
+            ratio = np.abs(h[i][steady] / fixed[steady] - 1.0)
+            text = (f"{law} is within {100 * COINCIDE_TOLERANCE:.0f} % of the fixed valve at "
+                    f"{int((ratio <= COINCIDE_TOLERANCE).sum())} of {int(steady.sum())} "
+                    f"steady frequencies (largest difference {100 * ratio.max():.0f} %)")
+        else:
+            text = f"{law} has no periodic steady state"
+        if unsteady:
+            text += f" ({unsteady} not periodic or subharmonic)"
+        parts.append(text)
+    return (f"; judged on {tested[0]:.3g}-{tested[-1]:.3g} Hz only, the part of "
+            f"{band[0]:.3g}-{band[-1]:.3g} Hz where every compared law is a periodic steady "
+            f"state; above {tested[-1]:.3g} Hz: " + "; ".join(parts))
 
 
 def _inverted_smaller(data: Mapping[str, xr.Dataset]) -> Assessment:
@@ -682,7 +811,10 @@ def _inverted_smaller(data: Mapping[str, xr.Dataset]) -> Assessment:
                       f"Inverted below direct: {than_direct.text()}.",
                       (_ordering_evidence(name, "inverted lower than fixed", than_fixed),
                        _ordering_evidence(name, "inverted lower than direct", than_direct),
-                       *_control_evidence(name, ds)), _control_physics(ds))
+                       *_control_evidence(name, ds)), _control_physics(ds),
+                      headline=f"inverted below fixed at {100 * than_fixed.fraction:.0f} %, "
+                      f"below direct at {100 * than_direct.fraction:.0f} % of the steady "
+                      f"frequencies up to {band[1]:.3g} Hz")
 
 
 def _control_moves_right(data: Mapping[str, xr.Dataset]) -> Assessment:
@@ -692,15 +824,21 @@ def _control_moves_right(data: Mapping[str, xr.Dataset]) -> Assessment:
     f_r = ds["resonant_frequency"].values.astype(float)
     status = ds["resonance_status"].values
     shift = [100 * (f_r[index[law]] / f_r[index["fixed"]] - 1) for law in ("direct", "inverted")]
-    moved = [change > 100 * INSIGNIFICANT_CHANGE / 2 for change in shift]
-    return Assessment(fraction_verdict(float(np.mean(moved))),
+    for law, change in zip(("direct", "inverted"), shift, strict=True):
+        record(f"relative shift of the resonance from the fixed valve, {law}", change / 100,
+               (NOTICEABLE_CHANGE,))
+    moved = [change > 100 * NOTICEABLE_CHANGE for change in shift]
+    return Assessment(fraction_verdict(float(np.mean(moved)), "fraction of the two laws whose "
+                                       "resonance moves right"),
                       f"Resonance: fixed {_fmt(f_r[index['fixed']], 3)} Hz, direct "
                       f"{_fmt(f_r[index['direct']], 3)} Hz ({shift[0]:+.0f} %, "
                       f"{status[index['direct']]}), inverted "
                       f"{_fmt(f_r[index['inverted']], 3)} Hz ({shift[1]:+.0f} %, "
-                      f"{status[index['inverted']]}); a move counts when it exceeds "
-                      f"{100 * INSIGNIFICANT_CHANGE / 2:.0f} %.",
-                      tuple(_control_evidence(name, ds)), _control_physics(ds))
+                      f"{status[index['inverted']]}); a move counts when *noticeable*: > "
+                      f"{100 * NOTICEABLE_CHANGE:.0f} %.",
+                      tuple(_control_evidence(name, ds)), _control_physics(ds),
+                      headline=f"resonance moves {shift[0]:+.1f} % (direct), {shift[1]:+.1f} % "
+                      "(inverted)")
 
 
 def _inverted_lowest(data: Mapping[str, xr.Dataset]) -> Assessment:
@@ -712,25 +850,30 @@ def _inverted_lowest(data: Mapping[str, xr.Dataset]) -> Assessment:
     return Assessment(fraction_verdict(float(np.mean(lowest))),
                       f"Peak H: fixed {_fmt(peak[index['fixed']])}, direct "
                       f"{_fmt(peak[index['direct']])}, inverted {_fmt(peak[index['inverted']])}.",
-                      tuple(_control_evidence(name, ds)), _control_physics(ds))
+                      tuple(_control_evidence(name, ds)), _control_physics(ds),
+                      headline=f"peak H: inverted {_fmt(peak[index['inverted']], 3)}, fixed "
+                      f"{_fmt(peak[index['fixed']], 3)}, direct {_fmt(peak[index['direct']], 3)}")
 
 
 def _control_conclusion(data: Mapping[str, xr.Dataset]) -> Assessment:
     below = _control_below(("direct", "inverted"))(data)
     high = _coincide(("direct", "inverted"))(data)
     return Assessment(combine([below.status, high.status]), below.finding + " " + high.finding,
-                      below.evidence[:1] + high.evidence, below.physics)
+                      below.evidence[:1] + high.evidence, below.physics,
+                      headline=f"{below.headline}; {high.headline}")
 
 
 def _combine_assessments(*evaluators):
     def evaluate(data: Mapping[str, xr.Dataset]) -> Assessment:
         parts = [e(data) for e in evaluators]
-        physics = " ".join(dict.fromkeys(p.physics for p in parts if p.status != CONFIRMED))
+        physics = tuple(dict.fromkeys(text for p in parts if p.status != CONFIRMED
+                                      for text in p.physics))
         evidence: list[Evidence] = []
         for part in parts:
             evidence.extend(e for e in part.evidence if e not in evidence)
         return Assessment(combine([p.status for p in parts]),
-                          " ".join(p.finding for p in parts), tuple(evidence), physics)
+                          " ".join(p.finding for p in parts), tuple(evidence), physics,
+                          headline="; ".join(p.headline for p in parts))
     return evaluate
 
 
@@ -855,7 +998,10 @@ def evaluate_claims(data: Mapping[str, xr.Dataset], claims: tuple[Claim, ...] = 
             out.append((claim, Assessment(NOT_EVALUATED, "study not run (or not in the "
                                           "paper's layout): " + ", ".join(claim.studies))))
             continue
-        out.append((claim, claim.evaluate(data)))
+        with measuring() as measures:
+            assessment = claim.evaluate(data)
+        unique = tuple(dict.fromkeys(measures))
+        out.append((claim, dataclasses.replace(assessment, measures=unique)))
     return out
 
 

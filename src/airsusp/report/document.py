@@ -2,7 +2,8 @@
 
 The report is built once as a list of blocks and rendered twice, so
 ``report.md`` and ``report.html`` always say the same thing. Inline markup
-in text: ``**bold**``, ``*italic*`` and ```code```.
+in text: ``**bold**``, ``*italic*``, ```code``` and links ``[text](#anchor)`` to
+a heading's anchor.
 """
 
 from __future__ import annotations
@@ -12,16 +13,24 @@ import html
 import re
 from dataclasses import dataclass, field
 
-__all__ = ["Bullets", "Document", "Figure", "Heading", "Paragraph", "Quote", "Table",
-           "render_html", "render_markdown"]
+__all__ = ["Bullets", "Document", "Figure", "Heading", "Paragraph", "Preformatted", "Quote",
+           "Table", "render_html", "render_markdown"]
 
 
 @dataclass(frozen=True)
 class Heading:
-    """A section heading (level 1-4)."""
+    """A section heading (level 1-4), optionally with an anchor that links can name."""
 
     text: str
     level: int = 2
+    anchor: str = ""
+
+
+@dataclass(frozen=True)
+class Preformatted:
+    """Lines shown as they are, in a fixed-width font (equations)."""
+
+    lines: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -78,8 +87,12 @@ _VERDICT_CLASS = {"confirmed": "ok", "contradicted": "bad", "partly": "mid",
                   "not evaluated": "na"}
 
 
+_LINK = re.compile(r"\[([^\]]+)\]\(#([A-Za-z0-9_-]+)\)")
+
+
 def _inline_html(text: str) -> str:
     escaped = html.escape(text, quote=False)
+    escaped = _LINK.sub(r'<a href="#\2">\1</a>', escaped)
     escaped = re.sub(r"`([^`]+)`", r"<code>\1</code>", escaped)
     escaped = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", escaped)
     escaped = re.sub(r"(?<![*\w])\*([^*\n]+)\*(?![*\w])", r"<em>\1</em>", escaped)
@@ -98,7 +111,11 @@ def render_markdown(document: Document) -> str:
     out = [f"# {document.title}", ""]
     for block in document.blocks:
         if isinstance(block, Heading):
+            if block.anchor:
+                out += [f'<a id="{block.anchor}"></a>', ""]
             out += ["#" * block.level + " " + block.text, ""]
+        elif isinstance(block, Preformatted):
+            out += ["```", *block.lines, "```", ""]
         elif isinstance(block, Paragraph):
             out += [block.text, ""]
         elif isinstance(block, Quote):
@@ -127,6 +144,7 @@ th { background: #f3f3f3; }
 blockquote { border-left: 4px solid #bbb; margin: .6em 0; padding: .2em 1em; color: #444;
              font-style: italic; }
 code { background: #f4f4f4; padding: 0 .25em; border-radius: 3px; font-size: .92em; }
+pre { background: #f7f7f7; padding: .6em 1em; overflow-x: auto; font-size: .88em; }
 figure { margin: 1em 0; } figure img { max-width: 100%; } figcaption { font-style: italic; }
 .ok { color: #17692b; } .bad { color: #b3141b; } .mid { color: #a65c00; } .na { color: #666; }
 """
@@ -140,7 +158,10 @@ def render_html(document: Document) -> str:
     for block in document.blocks:
         if isinstance(block, Heading):
             level = min(max(block.level, 1), 6)
-            out.append(f"<h{level}>{_inline_html(block.text)}</h{level}>")
+            anchor = f' id="{html.escape(block.anchor)}"' if block.anchor else ""
+            out.append(f"<h{level}{anchor}>{_inline_html(block.text)}</h{level}>")
+        elif isinstance(block, Preformatted):
+            out.append("<pre>" + html.escape("\n".join(block.lines), quote=False) + "</pre>")
         elif isinstance(block, Paragraph):
             out.append(f"<p>{_inline_html(block.text)}</p>")
         elif isinstance(block, Quote):

@@ -19,6 +19,7 @@ import xarray as xr
 from airsusp.report.build import build_report
 from airsusp.report.claims import valve_optimum
 from airsusp.report.document import render_html, render_markdown
+from airsusp.report.grid import verdict_grids
 from airsusp.studies.output import combine_results, study_csv
 
 __all__ = ["FIGURE_DPI", "render_figures", "render_outputs"]
@@ -71,7 +72,9 @@ def _bytes_writer(data: bytes) -> Callable[[Path], None]:
 
 
 def render_outputs(datasets: Mapping[str, xr.Dataset], meta: Mapping[str, Any] | None = None,
-                   paper: bool = True) -> tuple[dict[str, Callable[[Path], None]], list]:
+                   paper: bool = True,
+                   grids: Mapping[int, Mapping[str, xr.Dataset]] | None = None
+                   ) -> tuple[dict[str, Callable[[Path], None]], list]:
     """Render figures, CSV, NetCDF and the report; return writers by file name.
 
     Parameters
@@ -83,6 +86,10 @@ def render_outputs(datasets: Mapping[str, xr.Dataset], meta: Mapping[str, Any] |
     paper : bool
         Evaluate and list every claim of the paper (reproduction), else only
         those whose studies were run.
+    grids : mapping of int to mapping of str to xarray.Dataset, optional
+        The claims' studies simulated on grids of their own, by number of
+        points (``reproduce --grids``); with ``paper``, the report also shows
+        the verdicts on grids subsampled from the run's.
 
     Returns
     -------
@@ -93,8 +100,13 @@ def render_outputs(datasets: Mapping[str, xr.Dataset], meta: Mapping[str, Any] |
     """
     meta = dict(meta or {})
     figures = render_figures(datasets)
+    attributes = {str(k): (v if isinstance(v, int | float) and not isinstance(v, bool)
+                           else str(v)) for k, v in meta.items()}
+    combined = combine_results(datasets, attributes)
+    compared = verdict_grids(datasets, grids) if paper else None
     document, evaluated = build_report(datasets, {n: f["png"] for n, f in figures.items()},
-                                       meta, claims=paper)
+                                       meta, claims=paper, grids=compared,
+                                       simulated_grids=tuple(grids or ()), combined=combined)
     writers: dict[str, Callable[[Path], None]] = {}
     for name, dataset in datasets.items():
         writers[f"{name}.png"] = _bytes_writer(figures[name]["png"])
@@ -102,13 +114,11 @@ def render_outputs(datasets: Mapping[str, xr.Dataset], meta: Mapping[str, Any] |
         writers[f"{name}.csv"] = _text_writer(study_csv(dataset))
     claims_json = json.dumps([{"claim": c.identifier, "section": c.section, "quote": c.quote,
                                "verdict": a.status, "finding": a.finding,
+                               "borderline": bool(a.borderline),
                                "evidence": [{"label": e.label, "value": e.value,
                                              "source": e.source} for e in a.evidence]}
                               for c, a in evaluated])
-    attributes = {str(k): (v if isinstance(v, int | float) and not isinstance(v, bool)
-                           else str(v)) for k, v in meta.items()}
-    attributes["claims"] = claims_json
-    combined = combine_results(datasets, attributes)
+    combined.attrs["claims"] = claims_json
     writers["results.nc"] = lambda path: combined.to_netcdf(path, engine="h5netcdf")
     writers["report.md"] = _text_writer(render_markdown(document))
     writers["report.html"] = _text_writer(render_html(document))

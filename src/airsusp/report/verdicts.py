@@ -8,11 +8,20 @@ Datasets (the variables of ``results.nc``), never from hand-written text:
 * :func:`pairwise_trend`: whether a per-curve number (peak H, resonant
   frequency) rises or falls along the swept values;
 * :func:`fraction_verdict`, :func:`combine`: fractions to verdicts.
+
+Every threshold a verdict uses is a :class:`Threshold` in :data:`THRESHOLDS`
+(the report prints that table once). Each comparison of a measure with a
+threshold is recorded (:func:`record`, :func:`measuring`), so the report can
+flag verdicts whose measure lies within :data:`BORDERLINE_MARGIN` of a
+threshold.
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,21 +29,32 @@ import xarray as xr
 
 __all__ = [
     "AROUND_FACTOR",
+    "BORDERLINE_MARGIN",
+    "COINCIDE_TOLERANCE",
     "CONFIRMED",
     "CONFIRM_FRACTION",
     "CONTRADICTED",
     "CONTRADICT_FRACTION",
+    "HIGH_FREQUENCY_FACTOR",
+    "INSIGNIFICANT_CHANGE",
+    "Measure",
     "NOT_EVALUATED",
+    "NOTICEABLE_CHANGE",
     "Ordering",
     "PARTLY",
+    "SIGNIFICANT_CHANGE",
+    "THRESHOLDS",
+    "Threshold",
     "Trend",
     "base_value",
     "combine",
     "crossings",
     "fraction_verdict",
     "intervals_text",
+    "measuring",
     "ordering",
     "pairwise_trend",
+    "record",
     "reference_curve",
     "steady_H",
 ]
@@ -50,10 +70,125 @@ CONFIRM_FRACTION = 0.9
 CONTRADICT_FRACTION = 0.1
 #: "Around the resonance" means within a factor of this of the resonant frequency.
 AROUND_FACTOR = 1.25
+#: "Did not significantly affect": a relative change up to this is insignificant [-].
+INSIGNIFICANT_CHANGE = 0.10
+#: A relative change above this is significant (in between: partly) [-].
+SIGNIFICANT_CHANGE = 0.25
+#: "Influences", "moves": a relative change above this counts as an effect [-].
+NOTICEABLE_CHANGE = 0.05
+#: "Coincide": two curves within this relative difference [-].
+COINCIDE_TOLERANCE = 0.10
+#: "Higher frequencies" in the control claims start at this multiple of f_r [-].
+HIGH_FREQUENCY_FACTOR = 2.0
+#: A verdict whose measure lies this close to a threshold is flagged borderline [-].
+BORDERLINE_MARGIN = 0.05
 
 
-def fraction_verdict(fraction: float) -> str:
+@dataclass(frozen=True)
+class Threshold:
+    """One number a verdict is judged by, stated once in the report.
+
+    Attributes
+    ----------
+    name : str
+        Short name, used in the report's findings.
+    value : float
+        The value [-] (a fraction or a relative change) or a factor [-].
+    rule : str
+        What it decides, in words.
+    claims : str
+        The claims that use it.
+    """
+
+    name: str
+    value: float
+    rule: str
+    claims: str
+
+    @property
+    def percent(self) -> str:
+        """The value as a percentage, e.g. ``"25 %"``."""
+        return f"{100 * self.value:g} %"
+
+
+#: Every threshold of the verdicts, in the order the report lists them.
+THRESHOLDS: tuple[Threshold, ...] = (
+    Threshold("confirm", CONFIRM_FRACTION, "confirmed if the claim holds at this fraction "
+              "of the tested points (frequencies, or steps between adjacent swept values) "
+              "or more", "all ordering and trend claims"),
+    Threshold("contradict", CONTRADICT_FRACTION, "contradicted if it holds at this fraction "
+              "or less; partly in between", "all ordering and trend claims"),
+    Threshold("insignificant", INSIGNIFICANT_CHANGE, "a relative change up to this is "
+              "insignificant (\"does not significantly affect\")", "R5b, R7a, R8a"),
+    Threshold("significant", SIGNIFICANT_CHANGE, "a relative change above this is "
+              "significant; between insignificant and significant: partly. \"Slightly\": "
+              "at most this", "R4c, R5b, R7a, R8a"),
+    Threshold("noticeable", NOTICEABLE_CHANGE, "a relative change above this counts as an "
+              "effect (\"influences\", \"moves\", \"lowers\")", "R8a, R9a, R9e"),
+    Threshold("coincide", COINCIDE_TOLERANCE, "two curves coincide where they differ by at "
+              "most this (relative)", "R9c, C6"),
+)
+
+
+@dataclass(frozen=True)
+class Measure:
+    """A measure compared with thresholds in a verdict.
+
+    Attributes
+    ----------
+    label : str
+        What was measured.
+    value : float
+        The measure [-] (a fraction or a relative change).
+    thresholds : tuple of float
+        The thresholds it was compared with [-].
+    """
+
+    label: str
+    value: float
+    thresholds: tuple[float, ...]
+
+    @property
+    def margin(self) -> float:
+        """Distance to the nearest threshold [-] (inf if the value is not finite)."""
+        if not np.isfinite(self.value) or not self.thresholds:
+            return float("inf")
+        return float(min(abs(self.value - t) for t in self.thresholds))
+
+    @property
+    def borderline(self) -> bool:
+        """Within :data:`BORDERLINE_MARGIN` of a threshold (half the threshold if smaller)."""
+        if not np.isfinite(self.value):
+            return False
+        return any(abs(self.value - t) <= min(BORDERLINE_MARGIN, t / 2) + 1e-12
+                   for t in self.thresholds)
+
+
+_MEASURES: ContextVar[list[Measure] | None] = ContextVar("airsusp_measures", default=None)
+
+
+def record(label: str, value: float, thresholds: tuple[float, ...]) -> None:
+    """Record a comparison of a measure [-] with thresholds [-] (if measuring)."""
+    found = _MEASURES.get()
+    if found is not None:
+        found.append(Measure(label, float(value), tuple(float(t) for t in thresholds)))
+
+
+@contextmanager
+def measuring() -> Iterator[list[Measure]]:
+    """Collect every :func:`record` made inside the block into the yielded list."""
+    found: list[Measure] = []
+    token = _MEASURES.set(found)
+    try:
+        yield found
+    finally:
+        _MEASURES.reset(token)
+
+
+def fraction_verdict(fraction: float, label: str = "fraction of points where it holds"
+                     ) -> str:
     """Verdict from the fraction of tested points at which a claim holds [-]."""
+    record(label, fraction, (CONFIRM_FRACTION, CONTRADICT_FRACTION))
     if not np.isfinite(fraction):
         return NOT_EVALUATED
     if fraction >= CONFIRM_FRACTION:
@@ -133,6 +268,11 @@ class Ordering:
         Where it holds / fails, as frequency intervals.
     band : tuple of float
         The band tested [Hz].
+    tested_span : tuple of float or None
+        Lowest and highest frequency actually tested [Hz]: narrower than
+        ``band`` where the band's ends are not steady.
+    grid_span : tuple of float or None
+        Lowest and highest grid frequency in the band [Hz].
     """
 
     fraction: float
@@ -141,11 +281,35 @@ class Ordering:
     holds: str
     fails: str
     band: tuple[float, float]
+    tested_span: tuple[float, float] | None = None
+    grid_span: tuple[float, float] | None = None
 
     @property
     def status(self) -> str:
         """Verdict from :attr:`fraction`."""
-        return fraction_verdict(self.fraction)
+        return fraction_verdict(self.fraction, f"fraction of the steady frequencies in "
+                                f"{self.band[0]:.3g}-{self.band[1]:.3g} Hz where it holds")
+
+    @property
+    def restricted(self) -> bool:
+        """Whether non-steady points at an end of the band narrow the tested span."""
+        return self.tested_span is not None and self.grid_span is not None \
+            and self.tested_span != self.grid_span
+
+    def summary(self) -> str:
+        """The count alone, e.g. ``holds at 18 of 20 steady frequencies (90 %)``."""
+        if self.tested == 0:
+            return "no steady frequency to test"
+        return (f"holds at {round(self.fraction * self.tested)} of {self.tested} steady "
+                f"frequencies ({100 * self.fraction:.0f} %)")
+
+    def span_text(self) -> str:
+        """Where the band was actually judged, if narrower than the band ("" if not)."""
+        if not self.restricted:
+            return ""
+        return (f"judged on {self.tested_span[0]:.3g}-{self.tested_span[1]:.3g} Hz only "
+                f"(the band's grid reaches {self.grid_span[0]:.3g}-{self.grid_span[1]:.3g} "
+                "Hz; beyond, some curve is not a periodic steady state)")
 
     def text(self) -> str:
         """One line with the numbers."""
@@ -158,9 +322,11 @@ class Ordering:
             where = "fails everywhere tested"
         else:
             where = f"holds on {self.holds}; fails on {self.fails}"
+        span = self.span_text()
         return (f"holds at {round(self.fraction * self.tested)} of {self.tested} steady "
                 f"frequencies in {self.band[0]:.3g}-{self.band[1]:.3g} Hz "
-                f"({100 * self.fraction:.0f} %{extra}); {where}")
+                f"({100 * self.fraction:.0f} %{extra}); {where}"
+                + (f"; {span}" if span else ""))
 
 
 def ordering(dataset: xr.Dataset, dim: str, band: tuple[float, float], direction: int,
@@ -212,9 +378,13 @@ def ordering(dataset: xr.Dataset, dim: str, band: tuple[float, float], direction
     tested = in_band & steady
     count = int(tested.sum())
     fraction = float((ok & tested).sum() / count) if count else float("nan")
+    span = (float(frequency[tested][0]), float(frequency[tested][-1])) if count else None
+    grid = (float(frequency[in_band][0]), float(frequency[in_band][-1])) \
+        if in_band.any() else None
     return Ordering(fraction, count, int((in_band & ~steady).sum()),
                     intervals_text(frequency[tested], ok[tested]),
-                    intervals_text(frequency[tested], ~ok[tested]), (float(low), float(high)))
+                    intervals_text(frequency[tested], ~ok[tested]), (float(low), float(high)),
+                    span, grid)
 
 
 def crossings(dataset: xr.Dataset, dim: str) -> list[tuple[int, int, list[float]]]:
@@ -264,7 +434,8 @@ class Trend:
     @property
     def status(self) -> str:
         """Verdict from :attr:`fraction`."""
-        return fraction_verdict(self.fraction)
+        return fraction_verdict(self.fraction, "fraction of the steps between adjacent "
+                                "swept values that move as claimed")
 
 
 def pairwise_trend(quantity: xr.DataArray, dim: str, direction: int) -> Trend:
