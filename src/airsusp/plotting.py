@@ -1,13 +1,97 @@
-"""Figures. Every function returns ``(fig, ax)``; matplotlib is imported lazily."""
+"""Figures. Every function returns ``(fig, ax)``; matplotlib is imported lazily.
+
+One style for every figure of the package (``reproduce``, ``sweep``, ``tf --plot``,
+``linear --plot``, ``simulate --plot``, ``optimize --plot``): the rc settings of
+:data:`STYLE`, one look per curve from :func:`curve_style` (colour, line style
+and markers, so that curves which coincide stay visible), frequency axes with
+the ticks 0.5, 1, 2, 5, 10, 20, 30 Hz and logarithmic H axes labelled at
+1, 2, 3, 5 of each decade (:func:`log_h_axis`), so a peak of 2.8 can be read.
+"""
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["plot_orifice_design", "plot_peak_against_parameter", "plot_study",
-           "plot_time_history", "plot_transfer_functions"]
+__all__ = ["STYLE", "curve_style", "frequency_axis", "log_h_axis", "plot_orifice_design",
+           "plot_peak_against_parameter", "plot_study", "plot_time_history",
+           "plot_transfer_functions"]
+
+#: rc settings of every airsusp figure.
+STYLE = {
+    "font.size": 9.0,
+    "axes.titlesize": 10.0,
+    "axes.labelsize": 9.0,
+    "legend.fontsize": 7.5,
+    "xtick.labelsize": 8.0,
+    "ytick.labelsize": 8.0,
+    "axes.grid": True,
+    "axes.grid.which": "both",
+    "grid.alpha": 0.3,
+    "lines.linewidth": 1.4,
+    "lines.markersize": 4.0,
+    "legend.framealpha": 0.85,
+    "savefig.dpi": 110,
+}
+
+_COLOURS = ("C0", "C1", "C2", "C3", "C4", "C5", "C6", "C7", "C8", "C9")
+_LINESTYLES = ("-", "--", "-.", ":")
+_MARKERS = ("o", "s", "^", "v", "P", "X", "<", ">", "h", "*")   # no "D": the multisine
+_FREQUENCY_TICKS = (0.5, 1, 2, 5, 10, 20, 30)
+
+
+def curve_style(index: int, points: int = 100) -> dict:
+    """Line properties of the ``index``-th curve of a figure (matplotlib ``plot`` kwargs).
+
+    Colour, line style and marker all change from curve to curve, and the
+    markers of successive curves sit at staggered points, so that curves
+    which coincide stay distinguishable.
+
+    Parameters
+    ----------
+    index : int
+        The curve's number in its figure [-].
+    points : int
+        Number of points of the curve [-] (sets the marker spacing).
+    """
+    every = max(1, points // 12)
+    return {"color": _COLOURS[index % len(_COLOURS)],
+            "linestyle": _LINESTYLES[index % len(_LINESTYLES)],
+            "marker": _MARKERS[index % len(_MARKERS)],
+            "markevery": (min(index * max(1, every // 4), every - 1), every),
+            "markersize": 4.0}
+
+
+def frequency_axis(ax, frequency_range: tuple[float, float] = (0.5, 30.0)) -> None:
+    """A logarithmic frequency axis [Hz] with plain-number ticks 0.5, 1, 2, 5, 10, 20, 30."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+
+    ax.set_xscale("log")
+    ax.set_xlim(*frequency_range)
+    ticks = [t for t in _FREQUENCY_TICKS if frequency_range[0] <= t <= frequency_range[1]]
+    if len(ticks) >= 2:
+        ax.xaxis.set_major_locator(FixedLocator(ticks))
+        ax.xaxis.set_major_formatter(FuncFormatter(_plain))
+        ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("frequency [Hz]")
+
+
+def _plain(value: float, _position=None) -> str:
+    return f"{value:g}"
+
+
+def log_h_axis(ax, label: str = "H = |Z| / |Z0| [-]") -> None:
+    """A logarithmic H axis labelled at 1, 2, 3 and 5 times each power of ten."""
+    from matplotlib.ticker import FuncFormatter, LogLocator
+
+    ax.set_yscale("log")
+    ax.yaxis.set_major_locator(LogLocator(base=10.0, subs=(1.0,)))
+    ax.yaxis.set_minor_locator(LogLocator(base=10.0, subs=(2.0, 3.0, 5.0)))
+    ax.yaxis.set_major_formatter(FuncFormatter(_plain))
+    ax.yaxis.set_minor_formatter(FuncFormatter(_plain))
+    ax.set_ylabel(label)
 
 
 def _figure_axes(plt, ax, size):
@@ -26,9 +110,21 @@ def _pyplot():
     return plt
 
 
+def _styled(function):
+    """Run a plotting function inside the package's rc settings (:data:`STYLE`)."""
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        plt = _pyplot()
+        with plt.rc_context(STYLE):
+            return function(*args, **kwargs)
+    return wrapper
+
+
+@_styled
 def plot_transfer_functions(responses: Sequence, labels: Sequence[str] | None = None,
-                            title: str | None = None, ax=None):
-    """Plot H(f) curves on a log frequency axis.
+                            title: str | None = None, ax=None,
+                            phases: Sequence | None = None):
+    """Plot H(f) curves (log-log), and their phase below it when given: a Bode plot.
 
     Periodic points are joined by lines; points whose response is subharmonic
     (``period_multiple`` > 1) are drawn as hollow squares and not-periodic ones
@@ -38,52 +134,81 @@ def plot_transfer_functions(responses: Sequence, labels: Sequence[str] | None = 
     Parameters
     ----------
     responses : sequence of xarray.DataArray
-        Results of :func:`airsusp.frequency_response`.
+        Results of :func:`airsusp.frequency_response` (or the linear model).
     labels : sequence of str, optional
         Legend labels (with units).
     title : str, optional
-        Axes title.
+        Figure title.
     ax : matplotlib Axes, optional
-        Axes to draw on.
+        Axes to draw the magnitude on (no phase panel then).
+    phases : sequence of array or None, optional
+        Phase of Z relative to Z0 of each response [deg] (None: not known);
+        with any phase given, a phase panel is drawn under the magnitude.
 
     Returns
     -------
-    (Figure, Axes)
+    (Figure, Axes or array of Axes)
+        The magnitude axes, or (magnitude, phase) axes with a phase panel.
     """
     plt = _pyplot()
-    fig, ax = _figure_axes(plt, ax, (7, 4.5))
     labels = list(labels) if labels is not None else [None] * len(responses)
+    phases = list(phases) if phases is not None else [None] * len(responses)
+    with_phase = ax is None and any(p is not None for p in phases)
+    if with_phase:
+        fig, (ax, phase_ax) = plt.subplots(2, 1, figsize=(7.5, 6.0), sharex=True,
+                                           gridspec_kw={"height_ratios": (3, 2)})
+    else:
+        fig, ax = _figure_axes(plt, ax, (7.5, 4.8))
+        phase_ax = None
     flagged_labelled = False
-    for response, label in zip(responses, labels, strict=True):
+    low = high = None
+    for index, (response, label, phase) in enumerate(zip(responses, labels, phases,
+                                                         strict=True)):
         f = response["frequency"].values
         h = response.values
         multiple = response["period_multiple"].values
         periodic = multiple == 1
-        marker = "o" if response.attrs.get("method") == "multisine" else None
-        line_h = np.where(periodic, h, np.nan)
-        (line,) = ax.plot(f, line_h, marker=marker, label=label,
-                          linestyle="none" if marker else "-")
+        low = min(f.min(), low) if low is not None else f.min()
+        high = max(f.max(), high) if high is not None else f.max()
+        style = curve_style(index, f.size)
+        if response.attrs.get("method") == "multisine":
+            style.update(linestyle="none", markevery=None)
+        (line,) = ax.plot(f, np.where(periodic, h, np.nan), label=label, **style)
+        colour = line.get_color()
         sub = multiple > 1
         nonper = multiple == 0
         if sub.any():
-            ax.plot(f[sub], h[sub], "s", mfc="none", color=line.get_color(),
+            ax.plot(f[sub], h[sub], "s", mfc="none", color=colour, ms=6,
                     label=None if flagged_labelled else "subharmonic (period kT)")
         if nonper.any():
-            ax.plot(f[nonper], h[nonper], "o", mfc="none", color=line.get_color(),
+            ax.plot(f[nonper], h[nonper], "o", mfc="none", color=colour, ms=6,
                     label=None if flagged_labelled else "not periodic")
         flagged_labelled = flagged_labelled or sub.any() or nonper.any()
-    ax.set_xscale("log")
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("H = |Z| / |Z0| [-]")
-    ax.grid(True, which="both", alpha=0.3)
+        if phase_ax is not None and phase is not None:
+            phase = np.asarray(phase, dtype=float)
+            phase_ax.plot(f, np.where(periodic, phase, np.nan), **style)
+    span = (min(0.5, low), max(30.0, high)) if low is not None and high / low > 5 \
+        else (low, high)
+    frequency_axis(ax, span)
+    log_h_axis(ax)
     if title:
-        ax.set_title(title)
+        fig.suptitle(title) if phase_ax is not None else ax.set_title(title)
     if any(label for label in labels) or flagged_labelled:
-        ax.legend(fontsize=8)
-    fig.tight_layout()
+        ax.legend(loc="upper right")
+    if phase_ax is not None:
+        frequency_axis(phase_ax, span)
+        ax.set_xlabel("")
+        phase_ax.set_ylabel("phase of Z / Z0 [deg]")
+        from matplotlib.ticker import MultipleLocator
+
+        phase_ax.yaxis.set_major_locator(MultipleLocator(45.0))
+        fig.subplots_adjust(left=0.1, right=0.98, bottom=0.09, top=0.93, hspace=0.08)
+        return fig, np.array([ax, phase_ax])
+    fig.subplots_adjust(left=0.1, right=0.98, bottom=0.11, top=0.93)
     return fig, ax
 
 
+@_styled
 def plot_time_history(result):
     """Plot body and input displacement, pressures and valve diameter against time.
 
@@ -104,30 +229,30 @@ def plot_time_history(result):
     if "wheel_displacement" in result.states:
         axes[0].plot(t, result["wheel_displacement"] * 1e3, label="wheel z_u", lw=0.8)
     axes[0].set_ylabel("displacement [mm]")
-    axes[0].legend(fontsize=8)
+    axes[0].legend()
     axes[1].plot(t, result["spring_pressure"] / 1e5, label="air spring P_sp")
     axes[1].plot(t, result["reservoir_pressure"] / 1e5, label="reservoir P_r")
     axes[1].set_ylabel("pressure [bar abs]")
-    axes[1].legend(fontsize=8)
+    axes[1].legend()
     axes[2].step(t, result.valve_diameter * 1e3, where="post")
     axes[2].set_ylabel("valve diameter [mm]")
     axes[2].set_xlabel("time [s]")
-    for ax in axes:
-        ax.grid(True, alpha=0.3)
     fig.suptitle(f"{result.model}, controller {result.controller}")
     fig.tight_layout()
     return fig, axes
 
 
+@_styled
 def plot_study(dataset, title: str | None = None, ax=None, frequency_range=(0.5, 30.0)):
     """Plot every curve of a study (``airsusp.sweep`` result) in the paper's form.
 
-    H against frequency, both axes logarithmic, one colour per curve (legend
-    with units). Stepped-sine points that are periodic steady states are joined by
-    a line; subharmonic points (``period_multiple`` > 1) are hollow squares
-    and not-periodic ones (0) hollow circles, with no line through them. The
-    multisine of each curve is drawn as filled diamonds at its lines (hollow
-    diamonds if that run was not periodic).
+    H against frequency, both axes logarithmic, one look per curve
+    (:func:`curve_style`; legend with units). Stepped-sine points that are
+    periodic steady states are joined by a line; subharmonic points
+    (``period_multiple`` > 1) are hollow squares and not-periodic ones (0)
+    hollow circles, with no line through them. The multisine of each curve
+    is drawn as filled diamonds at its lines (hollow diamonds if that run was
+    not periodic).
 
     Parameters
     ----------
@@ -153,11 +278,12 @@ def plot_study(dataset, title: str | None = None, ax=None, frequency_range=(0.5,
     fig, ax = _figure_axes(plt, ax, (7.5, 4.8))
     frequency = dataset["frequency"].values
     has_sub = has_nonper = has_multisine_unsteady = False
-    for selection, label in curve_labels(dataset):
+    for index, (selection, label) in enumerate(curve_labels(dataset)):
         h = dataset["H"].isel(selection).values
         multiple = dataset["period_multiple"].isel(selection).values
         periodic = multiple == 1
-        (line,) = ax.plot(frequency, np.where(periodic, h, np.nan), "-", lw=1.4, label=label)
+        (line,) = ax.plot(frequency, np.where(periodic, h, np.nan), label=label,
+                          **curve_style(index, frequency.size))
         colour = line.get_color()
         if periodic.sum() == 1:
             ax.plot(frequency[periodic], h[periodic], ".", color=colour)
@@ -188,25 +314,15 @@ def plot_study(dataset, title: str | None = None, ax=None, frequency_range=(0.5,
     if has_nonper:
         extra.append(Line2D([], [], color="0.3", marker="o", mfc="none", linestyle="none",
                             label="not periodic"))
-    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
-
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlim(*frequency_range)
-    ticks = [t for t in (0.5, 1, 2, 5, 10, 20, 30)
-             if frequency_range[0] <= t <= frequency_range[1]]
-    ax.xaxis.set_major_locator(FixedLocator(ticks))
-    ax.xaxis.set_major_formatter(ScalarFormatter())
-    ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("H = |Z| / |Z0| [-]")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.set_title(title if title is not None else dataset.attrs.get("title", ""), fontsize=10)
-    ax.legend(handles=handles + extra, fontsize=7.5, loc="upper right")
+    frequency_axis(ax, frequency_range)
+    log_h_axis(ax)
+    ax.set_title(title if title is not None else dataset.attrs.get("title", ""))
+    ax.legend(handles=handles + extra, loc="upper right")
     fig.subplots_adjust(left=0.1, right=0.98, bottom=0.11, top=0.93)   # tight_layout is slow
     return fig, ax
 
 
+@_styled
 def plot_peak_against_parameter(dataset, parameter: str, scale: float = 1.0,
                                 unit: str = "", optimum: float | None = None, ax=None):
     """Plot the resonance peak H (and resonant frequency) against a swept parameter.
@@ -247,21 +363,22 @@ def plot_peak_against_parameter(dataset, parameter: str, scale: float = 1.0,
                 label="no interior steady peak")
     ax.set_xlabel(f"{parameter} [{unit}]" if unit else parameter)
     ax.set_ylabel("peak H [-]", color="C0")
-    ax.grid(True, alpha=0.3)
     twin = ax.twinx()
+    twin.grid(False)
     twin.plot(x, dataset["resonant_frequency"].values, "s--", color="C1", ms=4,
               label="resonant frequency")
     twin.set_ylabel("resonant frequency [Hz]", color="C1")
     if optimum is not None:
         ax.axvline(optimum * scale, color="0.4", ls=":", label="least peak")
-    ax.set_title(dataset.attrs.get("title", ""), fontsize=10)
+    ax.set_title(dataset.attrs.get("title", ""))
     lines = ax.get_legend_handles_labels()
     lines2 = twin.get_legend_handles_labels()
-    ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], fontsize=8, loc="upper center")
+    ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc="upper center")
     fig.subplots_adjust(left=0.1, right=0.88, bottom=0.12, top=0.92)
     return fig, ax
 
 
+@_styled
 def plot_orifice_design(design, ax=None):
     """Plot an orifice-design objective against the valve diameter (log axis).
 
@@ -299,7 +416,6 @@ def plot_orifice_design(design, ax=None):
     ax.set_xlabel("valve diameter [mm]")
     unit = "" if design.unit in ("", "-") else f" [{design.unit}]"
     ax.set_ylabel(f"{design.objective}{unit}" if unit else f"{design.objective} [-]")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend()
     fig.tight_layout()
     return fig, ax

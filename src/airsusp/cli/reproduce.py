@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import platform
 import sys
 import time
@@ -12,12 +13,21 @@ from pathlib import Path
 import typer
 
 from airsusp.cli.app import app
-from airsusp.cli.common import atomic_write, echo_err, parse_number
+from airsusp.cli.common import (
+    CONFIG_OPTION,
+    PRESET_OPTION,
+    SET_OPTION,
+    atomic_write,
+    build_parameters,
+    echo_err,
+    parse_number,
+)
 from airsusp.engine.dispatch import DEFAULT_ENGINE, ENGINES
 from airsusp.errors import ParameterError
+from airsusp.params import Parameters, load_preset
 from airsusp.studies.spec import PAPER_STUDIES, Study, paper_studies
 
-__all__ = ["run_and_write", "split_names"]
+__all__ = ["grid_studies", "parse_grids", "rebase", "run_and_write", "split_names"]
 
 _STUDIES_HELP = "Run only these studies: " + ", ".join(PAPER_STUDIES) + "."
 
@@ -30,6 +40,49 @@ def split_names(values: Sequence[str] | None) -> list[str]:
     return names
 
 
+def rebase(study: Study, params: Parameters, reference: str = "paper-default") -> Study:
+    """The study started from ``params`` instead of ``reference``, keeping its own changes.
+
+    A study's base is a preset plus the changes of its ``[parameters]`` table;
+    those changes (relative to ``reference``) are applied on top of ``params``.
+    """
+    default = load_preset(reference)
+    changes = {f.name: getattr(study.base, f.name) for f in dataclasses.fields(Parameters)
+               if getattr(study.base, f.name) != getattr(default, f.name)}
+    try:
+        return dataclasses.replace(study, base=dataclasses.replace(params, **changes))
+    except ParameterError as exc:
+        raise ParameterError(exc.name, exc.value, f"{exc.allowed} (study {study.name})") \
+            from None
+
+
+def parse_grids(text: str | None, points: int) -> list[int]:
+    """``--grids 30,200`` -> ``[30, 200]`` (the run's own ``--points`` left out)."""
+    if not text:
+        return []
+    grids = []
+    for part in (p.strip() for p in text.split(",") if p.strip()):
+        count = int(parse_number("grids", part, "integers >= 2, comma-separated",
+                                 integer=True, minimum=2, strict_minimum=False))
+        if count != points and count not in grids:
+            grids.append(count)
+    return grids
+
+
+def grid_studies(studies: list[Study], grids: list[int]) -> list[Study]:
+    """The studies the claims need on each extra grid: stepped sine only, renamed
+    ``<study>__p<points>`` (``valve_optimum`` keeps its own grid and is not repeated)."""
+    return [dataclasses.replace(s.with_points(n), name=f"{s.name}__p{n}", multisine=False)
+            for n in grids for s in studies if s.name != "valve_optimum"]
+
+
+def _split_grids(datasets: dict, grids: list[int]) -> tuple[dict, dict]:
+    main = {k: v for k, v in datasets.items() if "__p" not in k}
+    extra = {n: {k.rsplit("__p", 1)[0]: v for k, v in datasets.items()
+                 if k.endswith(f"__p{n}")} for n in grids}
+    return main, extra
+
+
 def _progress(total: int, quiet: bool):
     from tqdm import tqdm
 
@@ -38,8 +91,12 @@ def _progress(total: int, quiet: bool):
 
 
 def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bool,
-                  paper: bool, command: str) -> None:
-    """Run the studies in one engine call, render everything, then write each file atomically."""
+                  paper: bool, command: str, grids: list[int] | None = None) -> None:
+    """Run the studies in one engine call, render everything, then write each file atomically.
+
+    ``grids``: numbers of points of extra stepped-sine grids on which the
+    report also judges the claims (see :func:`grid_studies`).
+    """
     if engine is not None and engine not in ENGINES:
         raise ParameterError("engine", engine, "one of " + ", ".join(ENGINES))
     if out.exists() and not out.is_dir():
@@ -49,9 +106,12 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
     from airsusp.studies.runner import count_runs, run_studies
 
     start = time.perf_counter()
-    total = count_runs(studies)
+    grids = list(grids or [])
+    everything = studies + grid_studies(studies, grids)
+    total = count_runs(everything)
     with _progress(total, quiet) as bar:
-        datasets = run_studies(studies, engine=engine, progress=bar.update)
+        datasets = run_studies(everything, engine=engine, progress=bar.update)
+    datasets, extra = _split_grids(datasets, grids)
     run_time = time.perf_counter() - start
     meta = {
         "command": command,
@@ -61,11 +121,12 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
         "runs": total,
         "stepped-sine points per curve": ", ".join(sorted({str(len(s.frequency))
                                                            for s in studies})),
+        **({"extra grids (claims only) [points]": ", ".join(map(str, grids))} if grids else {}),
         "simulation wall time [s]": round(run_time, 2),
         "date (UTC)": datetime.now(UTC).strftime("%Y-%m-%d %H:%M"),
         "python": platform.python_version(),
     }
-    writers, evaluated = render_outputs(datasets, meta, paper=paper)
+    writers, evaluated = render_outputs(datasets, meta, paper=paper, grids=extra or None)
     for name, write in writers.items():
         atomic_write(out / name, write)
     wall = time.perf_counter() - start
@@ -93,10 +154,20 @@ def reproduce_command(
         None, "--studies", metavar="NAME[,NAME]",
         help=_STUDIES_HELP),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    preset: str = PRESET_OPTION,
+    config: Path | None = CONFIG_OPTION,
+    set_: list[str] | None = SET_OPTION,
+    grids: str | None = typer.Option(
+        None, "--grids", metavar="N[,N]",
+        help="Also judge the claims on these stepped-sine grids (simulated, stepped sine "
+             "only), e.g. 30,200; the report always compares grids subsampled from "
+             "--points for free."),
 ) -> None:
     """Reproduce the paper: Figures 4-9 (PNG, SVG, CSV), results.nc, report.md/.html.
 
-    Every study at paper-default except the swept value; stepped sine at --points
+    Every study starts from the parameter set of --preset/--config/--set
+    (default paper-default) and changes only its swept value; the report lists
+    the parameters that differ from paper-default. Stepped sine at --points
     frequencies from 0.5 to 30 Hz (amplitude 0.012 m) plus the paper's ten-line
     multisine of each curve. The valve_optimum study (fine diameter sweep near the
     resonance) keeps its own frequency grid.
@@ -104,9 +175,15 @@ def reproduce_command(
     count = int(parse_number("points", points, "an integer >= 2", integer=True, minimum=2,
                              strict_minimum=False))
     names = split_names(studies) or list(PAPER_STUDIES)
-    selected = [s if s.name == "valve_optimum" else s.with_points(count)
+    extra = parse_grids(grids, count)
+    params = build_parameters(preset, config, set_)
+    selected = [rebase(s if s.name == "valve_optimum" else s.with_points(count), params)
                 for s in paper_studies(names)]
     command = f"airsusp reproduce --out {out} --points {count}" + (
         f" --engine {engine}" if engine else "") + (
-        f" --studies {','.join(names)}" if studies else "")
-    run_and_write(selected, out, engine, quiet, paper=True, command=command)
+        f" --studies {','.join(names)}" if studies else "") + (
+        f" --preset {preset}" if preset != "paper-default" else "") + (
+        f" --config {config}" if config is not None else "") + "".join(
+        f" --set {item}" for item in set_ or []) + (
+        f" --grids {','.join(map(str, extra))}" if extra else "")
+    run_and_write(selected, out, engine, quiet, paper=True, command=command, grids=extra)

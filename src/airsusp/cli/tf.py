@@ -100,7 +100,9 @@ def tf_command(
         from airsusp.plotting import plot_transfer_functions
 
         def _save(path: Path) -> None:
-            fig, _ = plot_transfer_functions([response.to_dataarray()], labels=[controller])
+            # Bode plot: magnitude and the fundamental's phase [deg] (where the result has it)
+            fig, _ = plot_transfer_functions([response.to_dataarray()], labels=[controller],
+                                             phases=[getattr(response, "phase", None)])
             fig.savefig(path, format="png", dpi=120)
 
         atomic_write(plot, _save)
