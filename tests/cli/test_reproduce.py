@@ -167,3 +167,41 @@ def test_sweep_rejects_a_bad_study_naming_the_key(tmp_path, capsys):
     path.write_text('[study]\nname = "b"\n\n[[sweep]]\nparameter = "damping"\nvalues = []\n')
     assert run_cli(["sweep", str(path)]) == 2
     assert "sweep.damping.values" in capsys.readouterr().err
+
+
+def test_reproduce_starts_from_the_users_parameter_set(tmp_path, stand_in_engine, capsys):
+    config = tmp_path / "spring.toml"
+    config.write_text("[parameters]\nspring_stiffness = 120000.0\n")
+    out = tmp_path / "mine"
+    assert run_cli(["reproduce", "--out", str(out), "--points", "5", "--engine", "stand-in",
+                    "--studies", "fig7_process,fig5_damping", "--config", str(config),
+                    "--set", "mass=2000", "--quiet"]) == 0
+    with xr.open_dataset(out / "results.nc", engine="h5netcdf") as results:
+        for name in ("fig7_process", "fig5_damping"):
+            parameters = json.loads(results[name].attrs["parameters"])
+            assert parameters["mass"] == 2000.0 and parameters["spring_stiffness"] == 120e3
+        assert "--set mass=2000" in results.attrs["command"]
+    report = (out / "report.md").read_text()
+    section = report[report.index("## Parameters"):report.index("## Verdicts")]
+    assert "| `mass` | 2000 kg | 1800 kg |" in section
+    assert "| `spring_stiffness` | 120 kN/m | 90 kN/m |" in section
+    assert "damping" not in section                      # unchanged: not listed
+
+
+def test_reproduce_rejects_a_bad_parameter_naming_it(tmp_path, capsys):
+    assert run_cli(["reproduce", "--out", str(tmp_path / "x"), "--set", "mass=-1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "mass" in err[0]
+
+
+def test_reproduce_judges_the_claims_on_extra_grids(tmp_path, stand_in_engine, capsys):
+    out = tmp_path / "grids"
+    assert run_cli(["reproduce", "--out", str(out), "--points", "21", "--engine", "stand-in",
+                    "--studies", "fig4_stiffness", "--grids", "12,21", "--quiet"]) == 0
+    report = (out / "report.md").read_text()
+    table = report[report.index("### How the verdicts depend on the grid"):]
+    assert "| claim | 12 points | 21 points (this run) | on the grids |" in table
+    with xr.open_dataset(out / "results.nc", engine="h5netcdf") as results:
+        assert results["fig4_stiffness"].sizes["frequency"] == 21      # the extra grid is
+        assert not [v for v in results.data_vars if "__p" in str(v)]  # not in the file
+        assert results.attrs["runs"] == 3 * (21 + 1) + 3 * 12

@@ -30,28 +30,13 @@ from airsusp.studies import paper_studies, run_studies
 OPTIMUM_DIAMETER = 0.009          # m, where the linear engine's valve damping peaks
 
 
-def linear_h(params, law, f):
-    """Closed-form H of the linear stand-in model at frequency f [Hz]."""
-    area, slope = params.equilibrium_area, params.equilibrium_volume_slope
-    volume = params.equilibrium_volume
-    closed = params.polytropic_index * params.pressure * area * slope / volume
-    opened = closed * volume / (volume + params.reservoir_volume)
-    d = {"fixed": params.valve_diameter, "direct": params.valve_d_max * 0.7,
-         "inverted": params.valve_d_max * 0.45}[law]
-    shut = 1.0 / (1.0 + (d / OPTIMUM_DIAMETER) ** 2)          # 1 closed, 0 wide open
-    k = params.spring_stiffness + opened + (closed - opened) * shut
-    c = params.damping + 4.0 * 6e3 * shut * (1.0 - shut) * params.pressure / 5e5
-    w = 2 * np.pi * f
-    return abs(k + 1j * w * c) / abs(k - params.mass * w**2 + 1j * w * c)
-
-
 @pytest.fixture(scope="module")
-def linear_results():
+def linear_results(linear_h):
     def run(cases, options, progress=None):
         out = []
         for case in cases:
             lines = np.asarray(case.excitation.lines, dtype=float)
-            h = np.array([linear_h(case.params, case.controller.name, f) for f in lines])
+            h = linear_h(case.params, case.controller.name, lines)
             out.append(SteadyState(lines, h + 0j, np.ones(lines.size) + 0j, 1, 0.0,
                                    np.zeros(4)))
         return out
@@ -99,7 +84,7 @@ def test_linear_theory_verdicts(linear_results):
     optimum = valve_optimum(linear_results["valve_optimum"])
     assert 0.006 <= optimum["diameter"] <= 0.013
     assert optimum["peak"] < optimum["closed_peak"] and optimum["peak"] < optimum["widest_peak"]
-    assert "optimum" in found["R8c"].physics
+    assert "optimum" in " ".join(found["R8c"].physics)
 
 
 def test_reversing_the_data_flips_the_verdict(linear_results):
