@@ -501,7 +501,7 @@ def build_report(datasets: Mapping[str, xr.Dataset], figures: Mapping[str, bytes
         "63 (2015), DOI 10.5937/vojtehg63-7744, simulated with airsusp "
         f"{version}: the paper's model with its misprints corrected, stated in *Model* "
         "below." if claims else f"Results of `airsusp sweep` (airsusp {version}); the "
-        "model is stated in the package's docs/model.md."))
+        "model is stated in *Model* below."))
     if meta:
         rows = [(str(k), str(v)) for k, v in meta.items()]
         if not any("compile" in k for k, _ in rows):
@@ -523,8 +523,7 @@ def build_report(datasets: Mapping[str, xr.Dataset], figures: Mapping[str, bytes
                                if all(studies.get(k) is v for k, v in datasets.items())), None)
         document.add(*_summary_section(evaluated, grid_verdicts, run_points,
                                        set(simulated_grids)))
-    if claims:
-        document.add(*_model_section(datasets, first))
+    document.add(*_model_section(datasets, first))
     if evaluated:
         document.add(*_method_section())
     document.add(Heading("Studies"), _studies_intro())

@@ -42,7 +42,10 @@ EQUATIONS: tuple[tuple[int, str, tuple[str, ...]], ...] = (
         "[7.1]  direct:   z' (z' - z_l') > 0  ->  d = valve_d_max,  otherwise valve_d_min",
         "[7.2]  inverted: z' (z' - z_l') > 0  ->  d = valve_d_min,  otherwise valve_d_max",
     )),
-    (9, "Small-signal air-spring stiffness in the two valve limits", (
+    (9, "Beyond the paper: the 2-DOF quarter car (F_susp: the right-hand side of [1.2] "
+        "with z_l = z_u) and the small-signal air-spring stiffness in the two valve limits", (
+        "[9.1]  M   z_s'' = F_susp(z_s - z_u, z_s' - z_u', P_sp)",
+        "[9.2]  m_u z_u'' = -F_susp - k_t (z_u - z_r) - c_t (z_u' - z_r')",
         "[9.3]  closed:     k_air = n P_sp,e A_e (dV/dh) / V_sp,e",
         "[9.4]  wide open:  k_air = n P_sp,e A_e (dV/dh) / (V_sp,e + V_r)",
     )),
