@@ -439,7 +439,7 @@ def _claim_blocks(claim: Claim, assessment: Assessment, explained: dict[str, str
             key = (e.label, e.value, e.source)
             if key in shown:
                 first = shown[key]
-                items.append(f"{e.label}: as under [{first}](#{anchor(first)})")
+                items.append(f"{e.label} (`{e.source}`): as under [{first}](#{anchor(first)})")
             else:
                 shown[key] = claim.identifier
                 items.append(f"{e.label}: {e.value} (from `{e.source}`)")
