@@ -44,3 +44,19 @@ def test_html_is_self_contained_and_escaped():
     assert '<strong class="bad">contradicted</strong>' in text and "<code>H</code>" in text
     assert "<em>the paper</em>; 2*3*4." in text
     assert "<link" not in text and "src=\"http" not in text     # nothing external
+
+
+def test_links_to_anchored_headings_and_preformatted_lines():
+    from airsusp.report.document import Preformatted
+
+    document = Document("T")
+    document.add(Table(("claim",), (("[R4a](#claim-r4a)",),)),
+                 Heading("R4a: stiffness", 4, anchor="claim-r4a"),
+                 Preformatted(("[1.2]  M z'' = -k (z - z0) < 0",)))
+    html = render_html(document)
+    assert '<td><a href="#claim-r4a">R4a</a></td>' in html
+    assert '<h4 id="claim-r4a">R4a: stiffness</h4>' in html
+    assert "<pre>[1.2]  M z'' = -k (z - z0) &lt; 0</pre>" in html
+    markdown = render_markdown(document)
+    assert '<a id="claim-r4a"></a>\n\n#### R4a: stiffness' in markdown
+    assert "```\n[1.2]  M z'' = -k (z - z0) < 0\n```" in markdown
