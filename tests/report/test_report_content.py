@@ -58,6 +58,8 @@ def test_each_explanation_is_said_once(report):
     assert text.count(MULTISINE_NOTE) == 1
     bullets = [line for line in text.splitlines() if line.startswith("- ") and "(from `" in line]
     assert len(bullets) == len(set(bullets))
+    prose = [p for p in text.split("\n\n") if len(p) > 60 and p[0] not in "-|!<#>`*"]
+    assert len(prose) == len(set(prose))
 
 
 def test_the_summary_table_quotes_in_full_gives_the_finding_and_links(report):

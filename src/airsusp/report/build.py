@@ -396,7 +396,8 @@ def _studies_intro() -> Paragraph:
         "resonance, refined by a local cubic spline in ln f through the steady grid maximum "
         "and up to three steady neighbours on each side (how found: `refined`; `edge`: "
         "maximum at the end of the grid; `grid`: a neighbour is not steady, grid value), "
-        "and the grid's own maximum.")
+        "the grid's own maximum, and the number of responses that are not periodic steady "
+        "states of the input's period (listed under the table where there are any).")
 
 
 def _study_section(name: str, dataset: xr.Dataset, figure_png: bytes | None) -> list:
@@ -415,9 +416,6 @@ def _study_section(name: str, dataset: xr.Dataset, figure_png: bytes | None) -> 
         blocks.append(Paragraph("Responses that are not periodic steady states of period T "
                                 "(marked in the figure, excluded from every verdict):"))
         blocks.append(Bullets(tuple(flagged)))
-    else:
-        blocks.append(Paragraph("Every response of this study is a periodic steady state "
-                                "of the input's period."))
     return blocks
 
 
