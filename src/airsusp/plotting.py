@@ -65,7 +65,15 @@ def curve_style(index: int, points: int = 100) -> dict:
 
 
 def frequency_axis(ax, frequency_range: tuple[float, float] = (0.5, 30.0)) -> None:
-    """A logarithmic frequency axis [Hz] with plain-number ticks 0.5, 1, 2, 5, 10, 20, 30."""
+    """A logarithmic frequency axis [Hz] with plain-number ticks 0.5, 1, 2, 5, 10, 20, 30.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+        The axes.
+    frequency_range : (float, float)
+        Axis limits [Hz].
+    """
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
     ax.set_xscale("log")
@@ -83,7 +91,15 @@ def _plain(value: float, _position=None) -> str:
 
 
 def log_h_axis(ax, label: str = "H = |Z| / |Z0| [-]") -> None:
-    """A logarithmic H axis labelled at 1, 2, 3 and 5 times each power of ten."""
+    """A logarithmic H axis labelled at 1, 2, 3 and 5 times each power of ten.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+        The axes.
+    label : str
+        Axis label (with its unit).
+    """
     from matplotlib.ticker import FuncFormatter, LogLocator
 
     ax.set_yscale("log")

@@ -3,7 +3,11 @@
 :func:`render_outputs` renders every output file of ``airsusp reproduce`` and
 ``airsusp sweep`` (figures, CSV, ``results.nc``, ``report.md``,
 ``report.html``) in memory; :func:`evaluate_claims` judges the paper's
-claims on study Datasets.
+claims on study Datasets. Modules: ``claims`` (the claims and their
+evaluators), ``verdicts`` (measures and thresholds), ``grid`` (verdicts on
+other grids), ``model_text`` (the model as the report states it), ``units``
+(the report's engineering units), ``build`` and ``document`` (the report),
+``outputs`` (every file).
 """
 
 from airsusp.report.build import build_report
