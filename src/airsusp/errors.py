@@ -83,6 +83,10 @@ class PhysicalRangeError(AirsuspError, RuntimeError):
         super().__init__(f"simulation left the physical range at t = {time:.6g} s: "
                          f"{reason} ({state_text})")
 
+    def __reduce__(self):
+        # Picklable with its fields (a run's error crosses processes in dask).
+        return (type(self), (self.reason, self.time, self.state))
+
     @classmethod
     def from_status(cls, status: int, time: float, state: dict[str, float]) -> PhysicalRangeError:
         """Build the error from a compiled right-hand side's status code."""

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import typer
 
+from airsusp.cli import cluster
 from airsusp.cli.app import app
 from airsusp.cli.common import atomic_write, echo_err, parse_number
 from airsusp.engine.dispatch import DEFAULT_ENGINE, ENGINES
@@ -38,8 +39,15 @@ def _progress(total: int, quiet: bool):
 
 
 def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bool,
-                  paper: bool, command: str) -> None:
-    """Run the studies in one engine call, render everything, then write each file atomically."""
+                  paper: bool, command: str, workers: str | None = None,
+                  scheduler: str | None = None, store: Path | None = None,
+                  resume: bool = False) -> None:
+    """Run the studies in one engine call, render everything, then write each file atomically.
+
+    With ``workers`` or ``scheduler`` the runs go to a dask cluster in chunks
+    (:mod:`airsusp.cli.cluster`); failed runs are then listed and the command
+    exits 1 after writing everything else.
+    """
     if engine is not None and engine not in ENGINES:
         raise ParameterError("engine", engine, "one of " + ", ".join(ENGINES))
     if out.exists() and not out.is_dir():
@@ -50,13 +58,15 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
 
     start = time.perf_counter()
     total = count_runs(studies)
-    with _progress(total, quiet) as bar:
-        datasets = run_studies(studies, engine=engine, progress=bar.update)
+    with cluster.distributed_engine(studies, out, workers, scheduler, store, resume) as runner:
+        with _progress(total, quiet) as bar:
+            datasets = run_studies(studies, engine=runner or engine, progress=bar.update)
+        status = cluster.finish(runner)
     run_time = time.perf_counter() - start
     meta = {
         "command": command,
         "airsusp": __version__,
-        "engine": engine or DEFAULT_ENGINE,
+        "engine": "dask" if runner is not None else (engine or DEFAULT_ENGINE),
         "studies": ", ".join(s.name for s in studies),
         "runs": total,
         "stepped-sine points per curve": ", ".join(sorted({str(len(s.frequency))
@@ -78,6 +88,8 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
           f"{out}; wall time {wall:.1f} s (simulation {run_time:.1f} s).{verdicts}")
     if not quiet:
         echo_err(f"report: {out / 'report.html'}")
+    if status:
+        raise typer.Exit(status)
 
 
 @app.command("reproduce")
@@ -93,6 +105,10 @@ def reproduce_command(
         None, "--studies", metavar="NAME[,NAME]",
         help=_STUDIES_HELP),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    workers: str | None = cluster.WORKERS,
+    scheduler: str | None = cluster.SCHEDULER,
+    store: Path | None = cluster.STORE,
+    resume: bool = cluster.RESUME,
 ) -> None:
     """Reproduce the paper: Figures 4-9 (PNG, SVG, CSV), results.nc, report.md/.html.
 
@@ -109,4 +125,5 @@ def reproduce_command(
     command = f"airsusp reproduce --out {out} --points {count}" + (
         f" --engine {engine}" if engine else "") + (
         f" --studies {','.join(names)}" if studies else "")
-    run_and_write(selected, out, engine, quiet, paper=True, command=command)
+    run_and_write(selected, out, engine, quiet, paper=True, command=command, workers=workers,
+                  scheduler=scheduler, store=store, resume=resume)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import typer
 
+from airsusp.cli import cluster
 from airsusp.cli.app import app
 from airsusp.cli.common import parse_number
 from airsusp.cli.reproduce import run_and_write
@@ -31,6 +32,10 @@ def sweep_command(
     list_: bool = typer.Option(False, "--list", help="List the shipped study files."),
     show: str | None = typer.Option(None, "--show", metavar="NAME",
                                     help="Print a shipped study file (to copy and edit)."),
+    workers: str | None = cluster.WORKERS,
+    scheduler: str | None = cluster.SCHEDULER,
+    store: Path | None = cluster.STORE,
+    resume: bool = cluster.RESUME,
 ) -> None:
     """Run study grids from TOML files; write figures, CSV, results.nc and a report.
 
@@ -53,4 +58,5 @@ def sweep_command(
     command = f"airsusp sweep {' '.join(studies)} --out {out}" + (
         f" --points {points}" if points is not None else "") + (
         f" --engine {engine}" if engine else "")
-    run_and_write(loaded, out, engine, quiet, paper=False, command=command)
+    run_and_write(loaded, out, engine, quiet, paper=False, command=command, workers=workers,
+                  scheduler=scheduler, store=store, resume=resume)

@@ -45,14 +45,22 @@ class EngineRegistry(UserDict[str, "Engine | str"]):
 
 
 ENGINES = EngineRegistry({"reference": _run_reference,
-                          "batch": "airsusp.engine.batch:run_batch"})
+                          "batch": "airsusp.engine.batch:run_batch",
+                          "dask": "airsusp.engine.distributed:run_dask"})
 DEFAULT_ENGINE = "batch"
 
 
 def run_steady_states(cases: Sequence[Case], options: SteadyOptions | None = None,
-                      engine: str | None = None,
+                      engine: str | Engine | None = None,
                       progress: Callable[[int], None] | None = None) -> list[SteadyState]:
-    """Steady states of many cases on the named engine (default: the fastest available)."""
+    """Steady states of many cases on the named engine (default: the fastest available).
+
+    ``engine`` is a name of :data:`ENGINES` or an engine itself (a callable
+    ``run(cases, options, progress)``, e.g. a configured
+    :class:`~airsusp.engine.distributed.DaskRunner`).
+    """
+    if callable(engine):
+        return engine(list(cases), options or SteadyOptions(), progress)
     name = engine or DEFAULT_ENGINE
     if name not in ENGINES:
         raise ParameterError("engine", name, "one of " + ", ".join(ENGINES))

@@ -23,7 +23,7 @@ from airsusp.excitation import Sine
 from airsusp.params import PARAMETER_UNITS, parameters_to_mapping
 from airsusp.studies.spec import Study, load_study
 
-__all__ = ["count_runs", "run_studies", "study_cases", "sweep"]
+__all__ = ["count_runs", "run_studies", "store_key", "study_cases", "sweep"]
 
 
 def study_cases(study: Study) -> tuple[list[Case], list[Case]]:
@@ -74,8 +74,31 @@ def _coords(study: Study) -> dict[str, tuple]:
     return coords
 
 
+def store_key(studies: Sequence[Study]) -> dict[str, str]:
+    """What a run store of these studies holds: each study's digest, the package version.
+
+    A study's digest covers its definition (the TOML text) and its
+    frequency grid, so ``--points`` is part of it.
+    """
+    import hashlib
+
+    from airsusp import __version__
+
+    digests = []
+    for study in studies:
+        text = study.source + "|" + ",".join(repr(f) for f in study.frequency)
+        digests.append(f"{study.name}:{hashlib.sha256(text.encode()).hexdigest()[:12]}")
+    return {"studies": " ".join(digests), "package version": __version__}
+
+
+def _engine_name(engine: object) -> str:
+    if engine is None:
+        return "default"
+    return engine if isinstance(engine, str) else getattr(engine, "name", "dask")
+
+
 def _study_dataset(study: Study, stepped: list[SteadyState], multisine: list[SteadyState],
-                   engine: str | None) -> xr.Dataset:
+                   engine: object) -> xr.Dataset:
     shape = study.shape
     dims = list(study.dims)
     n_freq = len(study.frequency)
@@ -128,7 +151,7 @@ def _study_dataset(study: Study, stepped: list[SteadyState], multisine: list[Ste
         "fixed_valve_at_d_max": int(study.fixed_valve_at_d_max),
         "swept_parameters": json.dumps([a.parameter for a in study.axes]),
         "legend_units": json.dumps({a.parameter: a.legend_unit for a in study.axes}),
-        "engine": engine or "default",
+        "engine": _engine_name(engine),
         "parameters": json.dumps(parameters_to_mapping(study.base)),
         "parameters_note": "base parameter set (SI); each curve changes only the swept "
                            "parameters (coordinates)" + (
@@ -139,7 +162,7 @@ def _study_dataset(study: Study, stepped: list[SteadyState], multisine: list[Ste
     return dataset
 
 
-def run_studies(studies: Sequence[Study], engine: str | None = None,
+def run_studies(studies: Sequence[Study], engine: str | Callable | None = None,
                 options: SteadyOptions | None = None,
                 progress: Callable[[int], None] | None = None) -> dict[str, xr.Dataset]:
     """Run several studies with ONE engine call and return a Dataset per study.
@@ -148,8 +171,9 @@ def run_studies(studies: Sequence[Study], engine: str | None = None,
     ----------
     studies : sequence of Study
         The grids (distinct names).
-    engine : str, optional
-        Engine name (default: the fastest available).
+    engine : str or callable, optional
+        Engine name (default: the fastest available), or an engine such as a
+        configured :class:`~airsusp.engine.distributed.DaskRunner`.
     options : SteadyOptions, optional
         Steady-state options.
     progress : callable, optional
@@ -183,7 +207,8 @@ def run_studies(studies: Sequence[Study], engine: str | None = None,
 
 def sweep(study: Study | str | Path, points: int | None = None, engine: str | None = None,
           options: SteadyOptions | None = None,
-          progress: Callable[[int], None] | None = None) -> xr.Dataset:
+          progress: Callable[[int], None] | None = None, client: object = None,
+          store: str | Path | None = None, resume: bool = False) -> xr.Dataset:
     """Run one study grid (any parameters x frequencies x valve laws).
 
     Parameters
@@ -200,6 +225,14 @@ def sweep(study: Study | str | Path, points: int | None = None, engine: str | No
         Steady-state options.
     progress : callable, optional
         Called with the number of runs finished.
+    client : distributed.Client, optional
+        Run on this dask cluster, in chunks (:mod:`airsusp.engine.distributed`);
+        a run that leaves the physical range is then recorded (NaN H, listed
+        in the attribute ``failed_runs``) and the others finish.
+    store : str or Path, optional
+        With ``client``: stream every finished chunk into this zarr store.
+    resume : bool
+        With ``store``: continue it, computing only the runs it lacks.
 
     Returns
     -------
@@ -221,4 +254,15 @@ def sweep(study: Study | str | Path, points: int | None = None, engine: str | No
         study = load_study(study)
     if points is not None:
         study = study.with_points(points)
-    return run_studies([study], engine, options, progress)[study.name]
+    if client is None:
+        if store is not None:
+            raise ParameterError("store", str(store), "only with a dask client (client=...)")
+        return run_studies([study], engine, options, progress)[study.name]
+    from airsusp.engine.distributed import DaskRunner
+
+    runner = DaskRunner(client, store=store, key=store_key([study]), resume=resume)
+    dataset = run_studies([study], runner, options, progress)[study.name]
+    dataset.attrs["failed_runs"] = json.dumps([
+        {"run": f.index, "case": f.description, "message": f.message}
+        for f in runner.failures])
+    return dataset

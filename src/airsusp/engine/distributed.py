@@ -1,0 +1,511 @@
+"""Runs in chunks on a dask.distributed cluster: the ``dask`` engine.
+
+A study's runs are grouped into chunks; each chunk is one call of the
+compiled batch engine (:func:`airsusp.engine.batch.run_batch`) on a
+worker. The batch engine computes every run from its own data only, so a
+run's result does not depend on which chunk, worker or thread computed
+it: a distributed sweep equals the in-process one bit for bit.
+
+* **Chunk size** from a measured per-run cost: one small pilot chunk per
+  worker first (a strided sample of the runs), then chunks of
+  ``target_seconds / cost`` runs, capped so that every worker gets at
+  least two chunks. Chunks take runs strided over the study (run ``j`` of
+  ``C`` chunks holds runs ``j, j + C, ...``) so that costly corners of a
+  grid spread over the workers.
+* **Warm workers**: a worker plugin compiles (or loads from the kernel
+  cache) the batch engine when a worker starts, before its first chunk:
+  once per worker, not once per chunk; a worker that restarts does it again.
+* **Failures**: a worker that dies mid-chunk loses nothing; the scheduler
+  re-runs the chunk elsewhere (task ``retries`` and the scheduler's
+  ``allowed-failures``). A run that fails deterministically (it leaves the
+  physical range) is recorded with its message; the rest finish.
+* **Streaming and resume**: each finished chunk is written by the client,
+  atomically with its run indices, into a :class:`~airsusp.engine.store.RunStore`;
+  a resumed sweep computes only the runs the store does not hold.
+
+docs/scaling.md has the measured figures and what 10^7 runs would cost.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from airsusp.engine.cases import Case, SteadyOptions, SteadyState
+from airsusp.errors import ParameterError, PhysicalRangeError
+
+__all__ = [
+    "ChunkStats",
+    "DaskRunner",
+    "RunFailure",
+    "cluster_client",
+    "run_dask",
+    "scheduler_from_environment",
+]
+
+#: Environment variable naming the scheduler to attach to.
+SCHEDULER_VARIABLE = "AIRSUSP_SCHEDULER"
+#: Seconds to wait for a scheduler before giving up.
+CONNECT_TIMEOUT = 10.0
+#: Most state components a run carries (the largest model plus a lagging valve).
+_STATE_PAD = 16
+
+
+@dataclass(frozen=True)
+class RunFailure:
+    """A run that failed deterministically (it left the physical range).
+
+    Attributes
+    ----------
+    index : int
+        Position of the run in the case list.
+    description : str
+        The run's valve law, model, excitation and parameters that differ
+        from the default set.
+    message : str
+        The engine's message (time and state of the violation).
+    """
+
+    index: int
+    description: str
+    message: str
+
+
+@dataclass(frozen=True)
+class ChunkStats:
+    """Work of one chunk: where it ran and how long it took.
+
+    Attributes
+    ----------
+    worker : str
+        Worker address.
+    runs : int
+        Runs in the chunk.
+    elapsed : float
+        Time the worker spent on it [s].
+    from_store : bool
+        Whether it was read back from the store (computed by an earlier call).
+    """
+
+    worker: str
+    runs: int
+    elapsed: float
+    from_store: bool = False
+
+
+def scheduler_from_environment() -> str | None:
+    """The scheduler address in ``$AIRSUSP_SCHEDULER`` (None if unset or empty)."""
+    value = os.environ.get(SCHEDULER_VARIABLE, "").strip()
+    return value or None
+
+
+@contextmanager
+def cluster_client(workers: int | None = None, scheduler: str | None = None,
+                   timeout: float = CONNECT_TIMEOUT,
+                   notice: Callable[[str], None] | None = None) -> Iterator[Any]:
+    """A dask client for ``--workers N`` or ``--scheduler ADDRESS`` (None for neither).
+
+    Parameters
+    ----------
+    workers : int, optional
+        Start a ``LocalCluster`` of this many worker processes (one thread
+        each), closed on exit.
+    scheduler : str, optional
+        Attach to a running scheduler (``tcp://host:8786``); default
+        ``$AIRSUSP_SCHEDULER`` when ``workers`` is not given.
+    timeout : float
+        Seconds to wait for the scheduler [s].
+    notice : callable, optional
+        Called with one line for the user (the dashboard address).
+
+    Yields
+    ------
+    distributed.Client or None
+        None when neither is asked for (the in-process engine runs).
+    """
+    if scheduler is None and workers is None:
+        scheduler = scheduler_from_environment()
+    if workers is not None and scheduler is not None:
+        raise ParameterError("workers", workers, "either --workers or --scheduler, not both")
+    if workers is None and scheduler is None:
+        yield None
+        return
+    import dask
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout=f"{timeout}s")
+        except Exception as exc:  # OSError, TimeoutError, ValueError for a bad address
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise ParameterError("scheduler", scheduler,
+                                 f"a reachable dask scheduler address such as "
+                                 f"tcp://host:8786 ({reason[:120]})") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    if not (isinstance(workers, int) and not isinstance(workers, bool) and workers >= 1):
+        raise ParameterError("workers", workers, "an integer >= 1")
+    with dask.config.set({"distributed.scheduler.allowed-failures": 5,
+                          "distributed.worker.daemon": False}):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=":0", env={"NUMBA_NUM_THREADS": "1"},
+                               silence_logs=50)
+        client = Client(cluster)
+    if notice is not None:
+        notice(f"dask: {workers} local workers, dashboard {cluster.dashboard_link}")
+    try:
+        yield client
+    finally:
+        client.close()
+        cluster.close()
+
+
+def _warm_plugin():
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class AirsuspWarmUp(WorkerPlugin):
+        """Compile or load the batch engine when a worker starts."""
+
+        name = "airsusp-warm-up"
+
+        def setup(self, worker) -> None:  # noqa: D401 - dask's hook
+            from airsusp.engine.warmup import PARTS, compile_part
+
+            for part in PARTS:
+                compile_part(part)
+
+    return AirsuspWarmUp()
+
+
+def _steady_chunk(payload: list[tuple], options: SteadyOptions, lines: int
+                  ) -> tuple[dict[str, np.ndarray], dict[int, PhysicalRangeError], str, float]:
+    """Solve one chunk of steady-state runs on this worker (the batch engine).
+
+    Returns the result fields (first axis over the chunk's runs), the
+    failures by position in the chunk, the worker address and the time spent.
+    """
+    from airsusp.engine.batch import run_batch
+
+    start = time.perf_counter()
+    cases = [Case(*item) for item in payload]
+    errors: dict[int, PhysicalRangeError] = {}
+    try:
+        states: list[SteadyState | None] = list(run_batch(cases, options))
+    except PhysicalRangeError:
+        # The batch names only its first failure: solve each run on its own.
+        states = []
+        for position, case in enumerate(cases):
+            try:
+                states.append(run_batch([case], options)[0])
+            except PhysicalRangeError as exc:
+                states.append(None)
+                errors[position] = exc
+    fields = _encode_states(states, lines)
+    try:
+        from distributed import get_worker
+
+        worker = get_worker().address
+    except (ImportError, ValueError):
+        worker = "local"
+    return fields, errors, worker, time.perf_counter() - start
+
+
+def _encode_states(states: Sequence[SteadyState | None], lines: int) -> dict[str, np.ndarray]:
+    count = len(states)
+    fields = {
+        "frequency": np.full((count, lines), np.nan),
+        "response": np.full((count, lines), np.nan, dtype=np.complex128),
+        "input": np.full((count, lines), np.nan, dtype=np.complex128),
+        "line_count": np.zeros(count, dtype=np.int64),
+        "period_multiple": np.zeros(count, dtype=np.int64),
+        "simulated_time": np.full(count, np.nan),
+        "final_state": np.full((count, _STATE_PAD), np.nan),
+        "state_count": np.zeros(count, dtype=np.int64),
+        "switches_per_period": np.full(count, np.nan),
+    }
+    for i, state in enumerate(states):
+        if state is None:
+            continue
+        n = state.frequency.size
+        fields["frequency"][i, :n] = state.frequency
+        fields["response"][i, :n] = state.response
+        fields["input"][i, :n] = state.input
+        fields["line_count"][i] = n
+        fields["period_multiple"][i] = state.period_multiple or 0
+        fields["simulated_time"][i] = state.simulated_time
+        fields["final_state"][i, :state.final_state.size] = state.final_state
+        fields["state_count"][i] = state.final_state.size
+        fields["switches_per_period"][i] = state.switches_per_period
+    return fields
+
+
+def _decode_state(fields: Mapping[str, np.ndarray], row: int) -> SteadyState:
+    n = int(fields["line_count"][row])
+    m = int(fields["state_count"][row])
+    multiple = int(fields["period_multiple"][row])
+    return SteadyState(frequency=fields["frequency"][row, :n].copy(),
+                       response=fields["response"][row, :n].copy(),
+                       input=fields["input"][row, :n].copy(),
+                       period_multiple=multiple if multiple > 0 else None,
+                       simulated_time=float(fields["simulated_time"][row]),
+                       final_state=fields["final_state"][row, :m].copy(),
+                       switches_per_period=float(fields["switches_per_period"][row]))
+
+
+def _failed_state(case: Case) -> SteadyState:
+    """What a failed run contributes to a study: NaN H, not periodic."""
+    lines = np.asarray(case.excitation.lines, dtype=float)
+    nan = np.full(lines.size, np.nan, dtype=np.complex128)
+    return SteadyState(lines.copy(), nan, nan.copy(), None, float("nan"),
+                       np.full(len(case.model.state_names), np.nan), float("nan"))
+
+
+def describe_case(case: Case) -> str:
+    """One line naming a run: law, model, input and the parameters off the default set."""
+    from airsusp.params import Parameters, parameters_to_mapping
+
+    default = parameters_to_mapping(Parameters())
+    mine = parameters_to_mapping(case.params)
+    changed = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                        for k, v in mine.items() if default.get(k) != v)
+    lines = np.asarray(case.excitation.lines)
+    where = (f"{lines[0]:g} Hz" if lines.size == 1
+             else f"multisine {lines.min():g}-{lines.max():g} Hz")
+    return (f"{case.controller.name}, {case.model.name}, {where}"
+            + (f", {changed}" if changed else ""))
+
+
+@dataclass
+class DaskRunner:
+    """The ``dask`` engine with its options: a callable ``(cases, options, progress)``.
+
+    Parameters
+    ----------
+    client : distributed.Client
+        The cluster to run on.
+    store : str or Path, optional
+        A :class:`~airsusp.engine.store.RunStore` folder that every finished
+        chunk streams into.
+    key : mapping, optional
+        What the store holds (study file text, package version...); a store
+        with another key is refused.
+    resume : bool
+        Continue an existing store: compute only the runs it lacks.
+    chunk_size : int, optional
+        Runs per chunk (default: from the measured per-run cost).
+    target_seconds : float
+        Wanted duration of one chunk on one worker [s].
+    record_failures : bool
+        Record runs that leave the physical range (``failures``; their H is
+        NaN) instead of raising for the first one, as the other engines do.
+
+    Attributes
+    ----------
+    failures : list of RunFailure
+        Failed runs of the last call.
+    chunks : list of ChunkStats
+        Every chunk of the last call (computed or read back from the store).
+    """
+
+    client: Any
+    store: Any = None
+    key: Mapping[str, Any] | None = None
+    resume: bool = False
+    chunk_size: int | None = None
+    target_seconds: float = 3.0
+    record_failures: bool = True
+    failures: list[RunFailure] = field(default_factory=list)
+    chunks: list[ChunkStats] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if self.chunk_size is not None and not (
+                isinstance(self.chunk_size, int) and self.chunk_size >= 1):
+            raise ParameterError("chunk_size", self.chunk_size, "an integer >= 1")
+        if not (math.isfinite(self.target_seconds) and self.target_seconds > 0):
+            raise ParameterError("target_seconds", self.target_seconds, "> 0 [s]")
+
+    @property
+    def computed_chunks(self) -> int:
+        """Chunks the last call computed (not read back from the store)."""
+        return sum(1 for c in self.chunks if not c.from_store)
+
+    def __call__(self, cases: Sequence[Case], options: SteadyOptions | None = None,
+                 progress: Callable[[int], None] | None = None) -> list[SteadyState]:
+        """Steady states of the cases, computed in chunks on the cluster."""
+        from airsusp.engine.store import RunStore
+
+        cases = list(cases)
+        options = options or SteadyOptions()
+        self.failures = []
+        self.chunks = []
+        count = len(cases)
+        lines = max((np.asarray(c.excitation.lines).size for c in cases), default=1)
+        results: list[SteadyState | None] = [None] * count
+        errors: dict[int, PhysicalRangeError | str] = {}
+        store = None
+        if self.store is not None:
+            key = dict(self.key or {})
+            key.setdefault("runs", count)
+            store = RunStore(self.store, key, resume=self.resume)
+            for record in store.chunks():
+                for row, index in enumerate(record.run_index):
+                    if results[index] is None and int(index) not in errors:
+                        if int(index) in record.errors:
+                            errors[int(index)] = record.errors[int(index)]
+                        else:
+                            results[index] = _decode_state(record.fields, row)
+                self.chunks.append(ChunkStats(record.worker, record.run_index.size,
+                                              record.elapsed, from_store=True))
+            done = sum(r is not None for r in results) + len(errors)
+            if progress is not None and done:
+                progress(done)
+        todo = np.array([i for i in range(count) if results[i] is None and i not in errors],
+                        dtype=np.int64)
+        if todo.size:
+            self._compute(cases, todo, options, lines, results, errors, store, progress)
+        for index, error in sorted(errors.items()):
+            if not self.record_failures and isinstance(error, PhysicalRangeError):
+                raise error
+            self.failures.append(RunFailure(index, describe_case(cases[index]), str(error)))
+        return [state if state is not None else _failed_state(cases[i])
+                for i, state in enumerate(results)]
+
+    def _compute(self, cases: list[Case], todo: np.ndarray, options: SteadyOptions, lines: int,
+                 results: list, errors: dict[int, Any], store: Any,
+                 progress: Callable[[int], None] | None) -> None:
+        from distributed import as_completed
+
+        client = self.client
+        client.register_plugin(_warm_plugin())
+        workers = max(1, len(client.scheduler_info().get("workers", {})))
+        payload = [(c.params, c.excitation, c.controller.name, c.model.name) for c in cases]
+
+        def submit(indices: np.ndarray):
+            future = client.submit(_steady_chunk, [payload[i] for i in indices], options, lines,
+                                   retries=3, pure=False)
+            pending[future] = indices
+            return future
+
+        pending: dict[Any, np.ndarray] = {}
+        remaining = todo
+        if self.chunk_size is None:
+            # Pilot chunks, one per worker, a strided sample of the runs.
+            pilot_size = max(1, min(4, remaining.size // (4 * workers)))
+            step = max(1, remaining.size // (pilot_size * workers))
+            pilot = remaining[::step][:pilot_size * workers]
+            remaining = np.setdiff1d(remaining, pilot, assume_unique=True)
+            futures = as_completed([submit(part) for part in np.array_split(pilot, workers)
+                                    if part.size])
+            cost = []
+            for future in futures:
+                self._collect(future, pending.pop(future), results, errors, store, progress)
+                stats = self.chunks[-1]
+                cost.append(stats.elapsed / max(stats.runs, 1))
+            per_run = max(float(np.median(cost)) if cost else 1e-3, 1e-5)
+            size = int(self.target_seconds / per_run)
+        else:
+            futures = as_completed([])
+            size = self.chunk_size
+        if remaining.size:
+            size = max(1, min(size, math.ceil(remaining.size / (2 * workers))))
+            chunk_count = math.ceil(remaining.size / size)
+            for j in range(chunk_count):
+                futures.add(submit(remaining[j::chunk_count]))
+            for future in futures:
+                self._collect(future, pending.pop(future), results, errors, store, progress)
+
+    def _collect(self, future: Any, indices: np.ndarray, results: list,
+                 errors: dict[int, Any], store: Any,
+                 progress: Callable[[int], None] | None) -> None:
+        fields, chunk_errors, worker, elapsed = future.result()
+        by_index = {int(indices[k]): error for k, error in chunk_errors.items()}
+        if store is not None:
+            store.write_chunk(indices, fields, {k: str(v) for k, v in by_index.items()},
+                              worker, elapsed)
+        for row, index in enumerate(indices):
+            if int(index) in by_index:
+                errors[int(index)] = by_index[int(index)]
+            else:
+                results[index] = _decode_state(fields, row)
+        self.chunks.append(ChunkStats(worker, int(indices.size), float(elapsed)))
+        if progress is not None:
+            progress(int(indices.size))
+
+
+def throughput_table(chunks: Sequence[ChunkStats]) -> str:
+    """Runs, busy time and runs per second of each worker (the chunks computed now)."""
+    per: dict[str, list[float]] = {}
+    for stats in chunks:
+        if not stats.from_store:
+            entry = per.setdefault(stats.worker, [0, 0.0, 0])
+            entry[0] += stats.runs
+            entry[1] += stats.elapsed
+            entry[2] += 1
+    rows = [f"{'worker':<28} {'chunks':>6} {'runs':>7} {'busy [s]':>9} {'runs/s':>8}"]
+    for worker, (runs, busy, count) in sorted(per.items()):
+        rows.append(f"{worker:<28} {int(count):>6} {int(runs):>7} {busy:>9.2f} "
+                    f"{runs / busy if busy > 0 else float('nan'):>8.1f}")
+    return "\n".join(rows)
+
+
+def failure_table(failures: Sequence[RunFailure]) -> str:
+    """The failed runs, one line each: index, run, message."""
+    rows = [f"{'run':>6}  {'case':<50}  message"]
+    rows.extend(f"{f.index:>6}  {f.description[:50]:<50}  {f.message}" for f in failures)
+    return "\n".join(rows)
+
+
+def _default_client():
+    try:
+        from distributed import default_client
+
+        return default_client(), None
+    except ValueError:
+        pass
+    scheduler = scheduler_from_environment()
+    context = cluster_client(workers=None if scheduler else (os.cpu_count() or 1),
+                             scheduler=scheduler,
+                             notice=lambda line: print(line, file=sys.stderr))
+    return context.__enter__(), context
+
+
+def run_dask(cases: Sequence[Case], options: SteadyOptions | None = None,
+             progress: Callable[[int], None] | None = None) -> list[SteadyState]:
+    """The ``dask`` engine of :data:`~airsusp.engine.dispatch.ENGINES`.
+
+    Runs on the current dask client (``distributed.Client(...)`` made
+    default), else on ``$AIRSUSP_SCHEDULER``, else on a ``LocalCluster`` of
+    one worker per core started for this call. Like the other engines it
+    raises :class:`~airsusp.errors.PhysicalRangeError` for a failed run.
+
+    Parameters
+    ----------
+    cases : sequence of Case
+        Runs (periodic harmonic excitations).
+    options : SteadyOptions, optional
+        Steady-state options.
+    progress : callable, optional
+        Called with the number of runs finished.
+
+    Returns
+    -------
+    list of SteadyState
+        One per case, in order.
+    """
+    client, context = _default_client()
+    try:
+        return DaskRunner(client, record_failures=False)(cases, options, progress)
+    finally:
+        if context is not None:
+            context.__exit__(None, None, None)
