@@ -106,7 +106,8 @@ class RunStore:
             shutil.rmtree(leftover, ignore_errors=True)
 
     def _check_key(self, held: dict[str, Any]) -> None:
-        for name in sorted(set(held) | set(self.key)):
+        # In the key's own order: what is computed before how much of it.
+        for name in list(self.key) + [k for k in held if k not in self.key]:
             if held.get(name) != self.key.get(name):
                 raise ParameterError(
                     "store", str(self.path),
