@@ -35,8 +35,12 @@ import tempfile
 import time
 from pathlib import Path
 
-import numba
-import numpy as np
+# This file's folder comes first on sys.path and its name would shadow the
+# dask.distributed package: drop it before anything imports distributed.
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+
+import numba  # noqa: E402
+import numpy as np  # noqa: E402
 
 
 def _paper_cases():
@@ -132,15 +136,36 @@ def measure(name: str, cases) -> dict:
     }
 
 
+def store_write(runs_per_chunk: int = 1000, chunks: int = 20) -> dict:
+    """Seconds to write one chunk of steady-state results into a RunStore (client side)."""
+    from airsusp.engine.distributed import _encode_states
+    from airsusp.engine.store import RunStore
+
+    rng = np.random.default_rng(0)
+    fields = {k: np.repeat(np.zeros_like(v, shape=(1,) + v.shape[1:]), runs_per_chunk, axis=0)
+              for k, v in _encode_states([None], 1).items()}
+    fields["response"] = rng.normal(size=(runs_per_chunk, 1)) + 0j
+    store = RunStore(Path(tempfile.mkdtemp()) / "w.zarr", {"bench": 1})
+    start = time.perf_counter()
+    for j in range(chunks):
+        store.write_chunk(np.arange(j * runs_per_chunk, (j + 1) * runs_per_chunk), fields, {})
+    seconds = (time.perf_counter() - start) / chunks
+    files = sum(1 for p in (store.path / "chunks").rglob("*") if p.is_file()) / chunks
+    return {"workload": "store_write", "runs_per_chunk": runs_per_chunk,
+            "write_s_per_chunk": round(seconds, 4), "files_per_chunk": files}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--large", type=int, default=20_000, help="runs of the large study")
-    parser.add_argument("--only", choices=("paper", "large"), default=None)
+    parser.add_argument("--only", choices=("paper", "large", "store"), default=None)
     args = parser.parse_args()
     if args.only in (None, "paper"):
         print(json.dumps(measure("paper", _paper_cases())), flush=True)
     if args.only in (None, "large"):
         print(json.dumps(measure("large", _large_cases(args.large))), flush=True)
+    if args.only in (None, "store"):
+        print(json.dumps(store_write()), flush=True)
 
 
 if __name__ == "__main__":

@@ -178,3 +178,20 @@ def test_store_without_a_cluster_is_an_error(capsys, tmp_path, monkeypatch):
     code, _, err = run_cli(["sweep", "fig4_stiffness", "--store", str(tmp_path / "s.zarr"),
                             "--out", str(tmp_path / "o")], capsys)
     assert code == 2 and "store" in err
+
+
+def test_store_round_trip_is_lossless(tmp_path):
+    from airsusp.engine.store import RunStore
+
+    rng = np.random.default_rng(1)
+    fields = {"h": rng.normal(size=(5, 3)), "c": rng.normal(size=(5, 2)) * (1 - 2j),
+              "k": np.array([0, 1, 2, -3, 2 ** 40]), "x": np.array([np.nan, np.inf, -0.0, 1, 2])}
+    fields["c"][0, 0] = complex(np.inf, -0.0)
+    store = RunStore(tmp_path / "r.zarr", {"a": 1})
+    store.write_chunk(np.arange(5) + 10, fields, {11: "failed"}, "w1", 0.5)
+    (record,) = store.chunks()
+    assert record.errors == {11: "failed"} and record.worker == "w1"
+    np.testing.assert_array_equal(record.run_index, np.arange(5) + 10)
+    for name, values in fields.items():
+        assert record.fields[name].dtype == values.dtype
+        assert record.fields[name].tobytes() == values.tobytes(), name

@@ -142,15 +142,11 @@ class RunStore:
         temporary = self.path / f".tmp-{uuid.uuid4().hex}"
         group = zarr.open_group(str(temporary), mode="w")
         index = np.asarray(run_index, dtype=np.int64)
+        values, layout = _pack(index.size, fields)
         group.create_array("run_index", data=index)
-        for field, values in fields.items():
-            values = np.asarray(values)
-            if values.shape[:1] != index.shape:
-                raise ValueError(f"field {field!r}: {values.shape[0]} rows for "
-                                 f"{index.size} runs")
-            group.create_array(field, data=values)
+        group.create_array("values", data=values)
         group.attrs.update({"errors": {str(k): v for k, v in errors.items()},
-                            "worker": worker, "elapsed": float(elapsed)})
+                            "worker": worker, "elapsed": float(elapsed), "layout": layout})
         _sync_tree(temporary)
         os.replace(temporary, self._chunks / name)
         _sync_directory(self._chunks)
@@ -162,12 +158,57 @@ class RunStore:
 
         for name in self.chunk_names():
             group = zarr.open_group(str(self._chunks / name), mode="r")
-            fields = {key: np.asarray(array[:]) for key, array in group.arrays()
-                      if key != "run_index"}
             attrs = dict(group.attrs)
+            fields = _unpack(np.asarray(group["values"][:]), attrs["layout"])
             yield ChunkRecord(name, np.asarray(group["run_index"][:], dtype=np.int64), fields,
                               {int(k): str(v) for k, v in attrs.get("errors", {}).items()},
                               str(attrs.get("worker", "")), float(attrs.get("elapsed", 0.0)))
+
+
+def _pack(count: int, fields: Mapping[str, np.ndarray]) -> tuple[np.ndarray, list]:
+    """Every field as columns of one float64 matrix (lossless), and the layout to undo it.
+
+    One array per chunk instead of one per field: a zarr array costs a
+    metadata file and a codec pass, which dominated the write (measured:
+    9 arrays 0.18 s per 1000-run chunk, docs/scaling.md). Integers are
+    exact in float64 below 2^53; a complex column is its real and imaginary
+    parts.
+    """
+    columns = []
+    layout = []
+    for name, values in fields.items():
+        values = np.asarray(values)
+        if values.shape[:1] != (count,):
+            raise ValueError(f"field {name!r}: {values.shape[0]} rows for {count} runs")
+        if values.dtype.kind == "i" and values.size and np.abs(values).max() >= 2 ** 53:
+            raise ValueError(f"field {name!r}: integers beyond float64's exact range")
+        flat = values.reshape(count, -1)
+        if values.dtype.kind == "c":
+            flat = np.hstack([flat.real, flat.imag])
+        columns.append(flat.astype(np.float64))
+        layout.append([name, values.dtype.str, list(values.shape[1:])])
+    matrix = np.hstack(columns) if columns else np.zeros((count, 0))
+    return np.ascontiguousarray(matrix), layout
+
+
+def _unpack(matrix: np.ndarray, layout: list) -> dict[str, np.ndarray]:
+    fields = {}
+    column = 0
+    count = matrix.shape[0]
+    for name, dtype, tail in layout:
+        dtype = np.dtype(dtype)
+        width = int(np.prod(tail, dtype=np.int64)) if tail else 1
+        if dtype.kind == "c":
+            block = matrix[:, column:column + 2 * width]
+            values = np.empty((count, width), dtype=dtype)
+            values.real = block[:, :width]  # exact, unlike re + 1j * im (inf, -0)
+            values.imag = block[:, width:]
+            column += 2 * width
+        else:
+            values = matrix[:, column:column + width]
+            column += width
+        fields[name] = values.astype(dtype).reshape((count, *tail))
+    return fields
 
 
 def _short(value: Any) -> str:
