@@ -8,8 +8,10 @@ it: a distributed sweep equals the in-process one bit for bit.
 
 * **Chunk size** from a measured per-run cost: one small pilot chunk per
   worker first (a strided sample of the runs), then chunks of
-  ``target_seconds / cost`` runs, capped so that every worker gets at
-  least two chunks. Chunks take runs strided over the study (run ``j`` of
+  ``max(target_seconds, 2 workers t_write) / cost`` runs (``t_write`` the
+  measured time the client takes to store one chunk, so that the writes
+  keep up with many workers), capped so that every worker gets at least
+  two chunks. Chunks take runs strided over the study (run ``j`` of
   ``C`` chunks holds runs ``j, j + C, ...``) so that costly corners of a
   grid spread over the workers.
 * **Warm workers**: a worker plugin compiles (or loads from the kernel
@@ -349,6 +351,7 @@ class DaskRunner:
         options = options or SteadyOptions()
         self.failures = []
         self.chunks = []
+        self._write_seconds: list[float] = []
         count = len(cases)
         lines = max((np.asarray(c.excitation.lines).size for c in cases), default=1)
         results: list[SteadyState | None] = [None] * count
@@ -413,7 +416,10 @@ class DaskRunner:
                 stats = self.chunks[-1]
                 cost.append(stats.elapsed / max(stats.runs, 1))
             per_run = max(float(np.median(cost)) if cost else 1e-3, 1e-5)
-            size = int(self.target_seconds / per_run)
+            # The client writes every chunk itself: with many workers chunks
+            # must be long enough that the writes keep up (docs/scaling.md).
+            write = float(np.median(self._write_seconds)) if self._write_seconds else 0.0
+            size = int(max(self.target_seconds, 2.0 * workers * write) / per_run)
         else:
             futures = as_completed([])
             size = self.chunk_size
@@ -431,8 +437,10 @@ class DaskRunner:
         fields, chunk_errors, worker, elapsed = future.result()
         by_index = {int(indices[k]): error for k, error in chunk_errors.items()}
         if store is not None:
+            start = time.perf_counter()
             store.write_chunk(indices, fields, {k: str(v) for k, v in by_index.items()},
                               worker, elapsed)
+            self._write_seconds.append(time.perf_counter() - start)
         for row, index in enumerate(indices):
             if int(index) in by_index:
                 errors[int(index)] = by_index[int(index)]
