@@ -11,6 +11,7 @@ from pathlib import Path
 
 import typer
 
+from airsusp.cli import cluster
 from airsusp.cli.app import app
 from airsusp.cli.common import (
     CONFIG_OPTION,
@@ -87,13 +88,17 @@ def _split_grids(datasets: dict, grids: list[int]) -> tuple[dict, dict]:
 
 def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bool,
                   paper: bool, command: str, overwrite: bool = False,
-                  max_runs: int = MAX_RUNS, grids: list[int] | None = None) -> None:
+                  max_runs: int = MAX_RUNS, grids: list[int] | None = None,
+                  workers: str | None = None, scheduler: str | None = None,
+                  store: Path | None = None, resume: bool = False) -> None:
     """Check everything, run the studies in one engine call, render, then write the folder.
 
     The folder is written whole or not at all, with its manifest
     (:class:`airsusp.results_folder.ResultsFolder`). ``grids``: numbers of
     points of extra stepped-sine grids on which the report also judges the
-    claims (see :func:`grid_studies`).
+    claims (see :func:`grid_studies`). With ``workers`` or ``scheduler`` the
+    runs go to a dask cluster in chunks (:mod:`airsusp.cli.cluster`); failed
+    runs are then listed and the command exits 1 after writing everything else.
     """
     if engine is not None and engine not in ENGINES:
         raise ParameterError("engine", engine, "one of " + ", ".join(ENGINES))
@@ -111,10 +116,13 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
     grids = list(grids or [])
     everything = studies + grid_studies(studies, grids)
     total = check_run_count(count_runs(everything), max_runs)
-    # The first compile (if due) is its own phase; the run bar starts with the runs.
-    with RunProgress(total, quiet) as bar:
-        datasets = run_studies(everything, engine=engine, progress=bar.update,
-                               notify=bar.notice)
+    with cluster.distributed_engine(everything, out, workers, scheduler, store,
+                                    resume) as runner:
+        # The first compile (if due) is its own phase; the run bar starts with the runs.
+        with RunProgress(total, quiet) as bar:
+            datasets = run_studies(everything, engine=runner or engine, progress=bar.update,
+                                   notify=bar.notice)
+        status = cluster.finish(runner)
     timing = next(iter(datasets.values())).attrs if datasets else {}
     run_time = timing.get("simulation_time", time.perf_counter() - start)
     compile_time = timing.get("compile_time", 0.0)
@@ -122,7 +130,7 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
     meta = {
         "command": command,
         "airsusp": __version__,
-        "engine": engine or DEFAULT_ENGINE,
+        "engine": "dask" if runner is not None else (engine or DEFAULT_ENGINE),
         "studies": ", ".join(s.name for s in studies),
         "runs": total,
         "stepped-sine points per curve": ", ".join(sorted({str(len(s.frequency))
@@ -148,6 +156,8 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
           f"{run_time:.1f} s).{verdicts}")
     if not quiet:
         echo_err(f"report: {out / 'report.html'}")
+    if status:
+        raise typer.Exit(status)
 
 
 @app.command("reproduce")
@@ -172,6 +182,10 @@ def reproduce_command(
         help="Also judge the claims on these stepped-sine grids (simulated, stepped sine "
              "only), e.g. 30,200; the report always compares grids subsampled from "
              "--points for free."),
+    workers: str | None = cluster.WORKERS,
+    scheduler: str | None = cluster.SCHEDULER,
+    store: Path | None = cluster.STORE,
+    resume: bool = cluster.RESUME,
 ) -> None:
     """Reproduce the paper: Figures 4-9 (PNG, SVG, CSV), results.nc, report.md/.html.
 
@@ -197,4 +211,5 @@ def reproduce_command(
         f" --set {item}" for item in set_ or []) + (
         f" --grids {','.join(map(str, extra))}" if extra else "")
     run_and_write(selected, out, engine, quiet, paper=True, command=command,
-                  overwrite=overwrite, grids=extra)
+                  overwrite=overwrite, grids=extra, workers=workers, scheduler=scheduler,
+                  store=store, resume=resume)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import typer
 
+from airsusp.cli import cluster
 from airsusp.cli.app import app
 from airsusp.cli.common import OVERWRITE_OPTION, echo_err, parse_number
 from airsusp.cli.reproduce import run_and_write
@@ -44,6 +45,10 @@ def sweep_command(
     list_: bool = typer.Option(False, "--list", help="List the shipped study files."),
     show: str | None = typer.Option(None, "--show", metavar="NAME",
                                     help="Print a shipped study file (to copy and edit)."),
+    workers: str | None = cluster.WORKERS,
+    scheduler: str | None = cluster.SCHEDULER,
+    store: Path | None = cluster.STORE,
+    resume: bool = cluster.RESUME,
 ) -> None:
     """Run studies from TOML files: frequency grids (figures, CSV, results.nc, report)
     or road studies (NAME.nc, NAME.csv, NAME_summary.csv, NAME.png).
@@ -83,15 +88,18 @@ def sweep_command(
             f" --points {points}" if points is not None else "") + (
             f" --engine {engine}" if engine else "")
         run_and_write(grids, out, engine, quiet, paper=False, command=command,
-                      overwrite=overwrite, max_runs=limit)
+                      overwrite=overwrite, max_runs=limit, workers=workers,
+                      scheduler=scheduler, store=store, resume=resume)
     for study in roads:
         run_road_and_write(study, out, engine, quiet, overwrite, limit,
+                           cluster_options=(workers, scheduler, store, resume),
                            command=f"airsusp sweep {' '.join(studies)} --out {out}" + (
                                f" --engine {engine}" if engine else ""))
 
 
 def run_road_and_write(study, out: Path, engine: str | None, quiet: bool,
                        overwrite: bool = False, max_runs: int = MAX_RUNS,
+                       cluster_options: tuple = (None, None, None, False),
                        command: str = "") -> None:
     """Run a road study with a progress bar, write its folder whole, print its summary."""
     from tqdm import tqdm
