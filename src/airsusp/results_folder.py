@@ -104,6 +104,15 @@ def _exchange(first: Path, second: Path) -> bool:
     raise OSError(code, os.strerror(code), str(first))
 
 
+def is_run_store(path: Path) -> bool:
+    """Whether ``path`` is a run store of the dask engine (:mod:`airsusp.engine.store`)."""
+    try:
+        meta = json.loads((path / "zarr.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    return isinstance(meta, dict) and "airsusp_store" in meta.get("attributes", {})
+
+
 def _pid_alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
@@ -160,7 +169,9 @@ class ResultsFolder:
         if path.is_dir():
             if not os.access(path, os.R_OK | os.X_OK):
                 raise ParameterError(self.option, str(path), "a readable folder")
-            entries = [e for e in path.iterdir()]
+            # A run store (--store, default OUT/store.zarr) is airsusp's own:
+            # a resumed run finds it in a folder that has no manifest yet.
+            entries = [e for e in path.iterdir() if not is_run_store(e)]
             if entries and _read_manifest(path) is None and not self.overwrite:
                 raise ParameterError(self.option, str(path),
                                      f"an empty folder or one written by airsusp (with "
