@@ -113,9 +113,11 @@ def run_road_and_write(study, out: Path, engine: str | None, quiet: bool,
     folder.check()
     check_run_count(study.runs, max_runs)
     start = time.perf_counter()
-    with tqdm(total=study.runs, file=sys.stderr, disable=quiet, unit="run",
-              dynamic_ncols=True, desc=study.name, mininterval=0.5) as bar:
-        dataset = run_road_study(study, engine, progress=bar.update)
+    with cluster.distributed_engine([study], out, *cluster_options) as runner:
+        with tqdm(total=study.runs, file=sys.stderr, disable=quiet, unit="run",
+                  dynamic_ncols=True, desc=study.name, mininterval=0.5) as bar:
+            dataset = run_road_study(study, engine, progress=bar.update, runner=runner)
+        status = cluster.finish(runner)
     wall = time.perf_counter() - start
     dataset.attrs["wall_time_s"] = round(wall, 2)
     writers = road_writers(dataset)
@@ -129,3 +131,5 @@ def run_road_and_write(study, out: Path, engine: str | None, quiet: bool,
         echo_err(f"failed runs ({len(failed)}):")
         for line in failed:
             echo_err("  " + line)
+    if status or failed:
+        raise typer.Exit(1)

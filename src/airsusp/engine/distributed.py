@@ -30,6 +30,7 @@ docs/scaling.md has the measured figures and what 10^7 runs would cost.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import sys
@@ -345,62 +346,90 @@ class DaskRunner:
     def __call__(self, cases: Sequence[Case], options: SteadyOptions | None = None,
                  progress: Callable[[int], None] | None = None) -> list[SteadyState]:
         """Steady states of the cases, computed in chunks on the cluster."""
-        from airsusp.engine.store import RunStore
-
         cases = list(cases)
         options = options or SteadyOptions()
+        lines = max((np.asarray(c.excitation.lines).size for c in cases), default=1)
+        payload = [(c.params, c.excitation, c.controller.name, c.model.name) for c in cases]
+        fields, errors = self.map_runs(
+            len(cases), functools.partial(_steady_chunk, options=options, lines=lines),
+            lambda indices: [payload[i] for i in indices], progress)
+        results = []
+        for index, case in enumerate(cases):
+            error = errors.get(index)
+            if error is None:
+                results.append(_decode_state(fields, index))
+                continue
+            if not self.record_failures and isinstance(error, PhysicalRangeError):
+                raise error
+            self.failures.append(RunFailure(index, describe_case(case), str(error)))
+            results.append(_failed_state(case))
+        return results
+
+    def map_runs(self, count: int, work: Callable, payload_of: Callable[[np.ndarray], Any],
+                 progress: Callable[[int], None] | None = None
+                 ) -> tuple[dict[str, np.ndarray], dict[int, Any]]:
+        """Run ``count`` runs in chunks on the cluster (and the store); gather their fields.
+
+        Parameters
+        ----------
+        count : int
+            Number of runs [-].
+        work : callable
+            ``work(payload) -> (fields, errors, worker, seconds)``, run on a
+            worker for one chunk: result arrays with the chunk's runs along
+            the first axis, failures by position in the chunk.
+        payload_of : callable
+            The payload of a chunk from its run indices (what ``work`` gets).
+        progress : callable, optional
+            Called with the number of runs finished.
+
+        Returns
+        -------
+        fields : dict of str to ndarray
+            Every field with all ``count`` runs along the first axis.
+        errors : dict of int to exception or str
+            Run index -> why it failed (a str when read back from the store).
+        """
+        from airsusp.engine.store import RunStore
+
         self.failures = []
         self.chunks = []
         self._write_seconds: list[float] = []
-        count = len(cases)
-        lines = max((np.asarray(c.excitation.lines).size for c in cases), default=1)
-        results: list[SteadyState | None] = [None] * count
-        errors: dict[int, PhysicalRangeError | str] = {}
+        gathered = _Gathered(count)
         store = None
         if self.store is not None:
             key = dict(self.key or {})
             key.setdefault("runs", count)
             store = RunStore(self.store, key, resume=self.resume)
             for record in store.chunks():
-                for row, index in enumerate(record.run_index):
-                    if results[index] is None and int(index) not in errors:
-                        if int(index) in record.errors:
-                            errors[int(index)] = record.errors[int(index)]
-                        else:
-                            results[index] = _decode_state(record.fields, row)
+                gathered.add(record.run_index, record.fields, record.errors)
                 self.chunks.append(ChunkStats(record.worker, record.run_index.size,
                                               record.elapsed, from_store=True))
-            done = sum(r is not None for r in results) + len(errors)
-            if progress is not None and done:
-                progress(done)
-        todo = np.array([i for i in range(count) if results[i] is None and i not in errors],
-                        dtype=np.int64)
+            if progress is not None and gathered.done_count:
+                progress(gathered.done_count)
+        todo = gathered.missing()
         if todo.size:
-            self._compute(cases, todo, options, lines, results, errors, store, progress)
-        for index, error in sorted(errors.items()):
-            if not self.record_failures and isinstance(error, PhysicalRangeError):
-                raise error
-            self.failures.append(RunFailure(index, describe_case(cases[index]), str(error)))
-        return [state if state is not None else _failed_state(cases[i])
-                for i, state in enumerate(results)]
+            self._compute(todo, work, payload_of, gathered, store, progress)
+        return gathered.fields, gathered.errors
 
-    def _compute(self, cases: list[Case], todo: np.ndarray, options: SteadyOptions, lines: int,
-                 results: list, errors: dict[int, Any], store: Any,
+    def _compute(self, todo: np.ndarray, work: Callable, payload_of: Callable,
+                 gathered: _Gathered, store: Any,
                  progress: Callable[[int], None] | None) -> None:
         from distributed import as_completed
 
         client = self.client
         client.register_plugin(_warm_plugin())
         workers = max(1, len(client.scheduler_info().get("workers", {})))
-        payload = [(c.params, c.excitation, c.controller.name, c.model.name) for c in cases]
+        pending: dict[Any, np.ndarray] = {}
 
         def submit(indices: np.ndarray):
-            future = client.submit(_steady_chunk, [payload[i] for i in indices], options, lines,
-                                   retries=3, pure=False)
+            future = client.submit(work, payload_of(indices), retries=3, pure=False)
             pending[future] = indices
             return future
 
-        pending: dict[Any, np.ndarray] = {}
+        def collect(future) -> None:
+            self._collect(future, pending.pop(future), gathered, store, progress)
+
         remaining = todo
         if self.chunk_size is None:
             # Pilot chunks, one per worker, a strided sample of the runs.
@@ -412,7 +441,7 @@ class DaskRunner:
                                     if part.size])
             cost = []
             for future in futures:
-                self._collect(future, pending.pop(future), results, errors, store, progress)
+                collect(future)
                 stats = self.chunks[-1]
                 cost.append(stats.elapsed / max(stats.runs, 1))
             per_run = max(float(np.median(cost)) if cost else 1e-3, 1e-5)
@@ -429,10 +458,9 @@ class DaskRunner:
             for j in range(chunk_count):
                 futures.add(submit(remaining[j::chunk_count]))
             for future in futures:
-                self._collect(future, pending.pop(future), results, errors, store, progress)
+                collect(future)
 
-    def _collect(self, future: Any, indices: np.ndarray, results: list,
-                 errors: dict[int, Any], store: Any,
+    def _collect(self, future: Any, indices: np.ndarray, gathered: _Gathered, store: Any,
                  progress: Callable[[int], None] | None) -> None:
         fields, chunk_errors, worker, elapsed = future.result()
         by_index = {int(indices[k]): error for k, error in chunk_errors.items()}
@@ -441,14 +469,43 @@ class DaskRunner:
             store.write_chunk(indices, fields, {k: str(v) for k, v in by_index.items()},
                               worker, elapsed)
             self._write_seconds.append(time.perf_counter() - start)
-        for row, index in enumerate(indices):
-            if int(index) in by_index:
-                errors[int(index)] = by_index[int(index)]
-            else:
-                results[index] = _decode_state(fields, row)
+        gathered.add(indices, fields, by_index)
         self.chunks.append(ChunkStats(worker, int(indices.size), float(elapsed)))
         if progress is not None:
             progress(int(indices.size))
+
+
+class _Gathered:
+    """Fields of every run, filled chunk by chunk (first axis = run index)."""
+
+    def __init__(self, count: int) -> None:
+        self.count = count
+        self.fields: dict[str, np.ndarray] = {}
+        self.errors: dict[int, Any] = {}
+        self._done = np.zeros(count, dtype=bool)
+
+    @property
+    def done_count(self) -> int:
+        return int(self._done.sum())
+
+    def missing(self) -> np.ndarray:
+        return np.flatnonzero(~self._done).astype(np.int64)
+
+    def add(self, indices: np.ndarray, fields: Mapping[str, np.ndarray],
+            errors: Mapping[int, Any]) -> None:
+        indices = np.asarray(indices, dtype=np.int64)
+        fresh = ~self._done[indices]
+        for name, values in fields.items():
+            values = np.asarray(values)
+            if name not in self.fields:
+                fill = np.nan if values.dtype.kind in "fc" else 0
+                self.fields[name] = np.full((self.count, *values.shape[1:]), fill,
+                                            dtype=values.dtype)
+            self.fields[name][indices[fresh]] = values[fresh]
+        for index, error in errors.items():
+            if not self._done[index]:
+                self.errors[int(index)] = error
+        self._done[indices] = True
 
 
 def throughput_table(chunks: Sequence[ChunkStats]) -> str:

@@ -30,8 +30,8 @@ from airsusp.params import PARAMETER_UNITS, parameters_to_mapping
 from airsusp.roads import parse_road
 from airsusp.studies.road_spec import RoadStudy
 
-__all__ = ["CONFIDENCE_LEVEL", "ROAD_METRICS", "RoadCases", "failures", "road_dataset",
-           "run_road_study", "studies_of"]
+__all__ = ["CONFIDENCE_LEVEL", "ROAD_METRICS", "RoadCases", "failures", "road_chunk",
+           "road_dataset", "run_road_study", "studies_of"]
 
 #: Confidence level of the intervals over seeds [-].
 CONFIDENCE_LEVEL = 0.95
@@ -136,8 +136,72 @@ def _coords(study: RoadStudy) -> dict[str, tuple]:
     return coords
 
 
+def road_chunk(indices: np.ndarray, study: RoadStudy, engine: str = "batch"
+               ) -> tuple[dict[str, np.ndarray], dict[int, Exception], str, float]:
+    """Runs ``indices`` of a road study reduced to their figures (a dask worker's chunk).
+
+    The roads are built on the worker from the study (nothing but run indices
+    travels). Returns the fields ``figures`` (runs x :data:`ROAD_METRICS`) and
+    ``chattered``, the failures by position in the chunk, the worker address
+    and the seconds spent.
+    """
+    import time
+
+    from airsusp.engine.timedomain import simulate_many
+
+    start = time.perf_counter()
+    cases = RoadCases(study)
+    chunk = [cases[int(i)] for i in indices]
+    figures = np.full((len(chunk), len(ROAD_METRICS)), np.nan)
+    chattered = np.zeros(len(chunk), dtype=np.int64)
+    errors: dict[int, Exception] = {}
+    for position, result in simulate_many(chunk, study.duration, study.sample_rate,
+                                          engine=engine, rtol=study.rtol):
+        if isinstance(result, Exception):
+            errors[position] = result
+            chattered[position] = int(isinstance(result, ChatteringError))
+            continue
+        metrics = comfort_metrics(result, start=study.start, travel_limit=study.travel_limit)
+        for column, name in enumerate(ROAD_METRICS):
+            value = getattr(metrics, name)
+            figures[position, column] = np.nan if value is None else value
+    try:
+        from distributed import get_worker
+
+        worker = get_worker().address
+    except (ImportError, ValueError):
+        worker = "local"
+    return ({"figures": figures, "chattered": chattered}, errors, worker,
+            time.perf_counter() - start)
+
+
+def _run_road_study_on(runner, study: RoadStudy, engine: str,
+                       progress: Callable[[int], None] | None) -> xr.Dataset:
+    """:func:`run_road_study` on a :class:`~airsusp.engine.distributed.DaskRunner`."""
+    cases = RoadCases(study)
+    fields, errors = runner.map_runs(len(cases), functools.partial(road_chunk, study=study,
+                                                                   engine=engine),
+                                     lambda indices: indices, progress)
+    shape = study.shape
+    values = {name: np.full(shape, np.nan) for name in ROAD_METRICS}
+    failed = np.zeros(shape, dtype=bool)
+    chattered = np.zeros(shape, dtype=bool)
+    failure = np.full(shape, "", dtype=object)
+    for index in range(len(cases)):
+        where = cases.grid_index(index)
+        if index in errors:
+            failed[where] = True
+            chattered[where] = bool(fields["chattered"][index])
+            failure[where] = str(errors[index])
+            continue
+        for column, name in enumerate(ROAD_METRICS):
+            values[name][where] = fields["figures"][index, column]
+    return road_dataset(study, values, failed, chattered, failure, "dask")
+
+
 def run_road_study(study: RoadStudy, engine: str | None = None,
-                   progress: Callable[[int], None] | None = None) -> xr.Dataset:
+                   progress: Callable[[int], None] | None = None,
+                   runner=None) -> xr.Dataset:
     """Run a road study and reduce every run to its figures.
 
     Parameters
@@ -148,6 +212,9 @@ def run_road_study(study: RoadStudy, engine: str | None = None,
         Time-domain engine, ``batch`` (default) or ``reference``.
     progress : callable, optional
         Called with the number of runs finished since its last call.
+    runner : DaskRunner, optional
+        Run in chunks on its dask cluster (:mod:`airsusp.engine.distributed`),
+        each chunk on ``engine`` on a worker; results identical.
 
     Returns
     -------
@@ -161,6 +228,8 @@ def run_road_study(study: RoadStudy, engine: str | None = None,
     """
     from airsusp.engine.timedomain import simulate_many
 
+    if runner is not None:
+        return _run_road_study_on(runner, study, engine or "batch", progress)
     cases = RoadCases(study)
     shape = study.shape
     values = {name: np.full(shape, np.nan) for name in ROAD_METRICS}

@@ -77,11 +77,12 @@ def _coords(study: Study) -> dict[str, tuple]:
     return coords
 
 
-def store_key(studies: Sequence[Study]) -> dict[str, str]:
+def store_key(studies: Sequence[Any]) -> dict[str, str]:
     """What a run store of these studies holds: each study's digest, the package version.
 
-    A study's digest covers its definition (the TOML text) and its
-    frequency grid, so ``--points`` is part of it.
+    A study's digest covers its whole definition (every field, the TOML
+    text and the frequency grid among them, so ``--points`` is part of it).
+    Any study kind (frequency grids, road studies).
     """
     import hashlib
 
@@ -89,7 +90,7 @@ def store_key(studies: Sequence[Study]) -> dict[str, str]:
 
     digests = []
     for study in studies:
-        text = study.source + "|" + ",".join(repr(f) for f in study.frequency)
+        text = repr(study)
         digests.append(f"{study.name}:{hashlib.sha256(text.encode()).hexdigest()[:12]}")
     return {"studies": " ".join(digests), "package version": __version__}
 
@@ -287,7 +288,14 @@ def sweep(study: Any, points: int | None = None, engine: str | None = None,
                                  "None for a road study (time-domain runs)")
         from airsusp.studies.road_runner import run_road_study
 
-        return run_road_study(study, engine, progress)
+        if client is None:
+            if store is not None:
+                raise ParameterError("store", str(store), "only with a dask client (client=...)")
+            return run_road_study(study, engine, progress)
+        from airsusp.engine.distributed import DaskRunner
+
+        runner = DaskRunner(client, store=store, key=store_key([study]), resume=resume)
+        return run_road_study(study, engine, progress, runner=runner)
     if points is not None:
         study = study.with_points(points)
     if client is None:
