@@ -3,6 +3,7 @@
 import numba
 import numpy as np
 import pytest
+from clitools import run_cli
 
 import airsusp
 from airsusp.analysis.comfort import comfort_metrics
@@ -12,7 +13,6 @@ from airsusp.errors import ChatteringError, ParameterError, PhysicalRangeError
 from airsusp.excitation import Multisine, Sampled, Sine, excitation_input
 from airsusp.physics.gas import air_mass
 from airsusp.roads import parse_road
-from tests.clitools import run_cli
 
 DURATION = 1.5
 METRICS = ("weighted_rms_acceleration", "vibration_dose_value", "rms_suspension_travel",
