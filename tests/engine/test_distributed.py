@@ -195,3 +195,37 @@ def test_store_round_trip_is_lossless(tmp_path):
     for name, values in fields.items():
         assert record.fields[name].dtype == values.dtype
         assert record.fields[name].tobytes() == values.tobytes(), name
+
+
+ROAD_TOML = """
+[study]
+kind = "road"
+name = "dask_roads"
+model = "quarter2"
+
+[road]
+classes = ["C"]
+speeds = [15.0]
+seeds = 2
+duration = 3.0
+start = 1.5
+sample_rate = 400.0
+
+[control]
+laws = ["direct", "inverted"]
+valves = [0.01]
+"""
+
+
+def test_road_study_on_the_cluster_equals_in_process(client, tmp_path):
+    path = tmp_path / "roads.toml"
+    path.write_text(ROAD_TOML)
+    study = airsusp.load_study(path)
+    local = airsusp.sweep(study)
+    distributed = airsusp.sweep(study, client=client, store=tmp_path / "r.zarr")
+    for name in ("weighted_rms_acceleration", "vibration_dose_value",
+                 "rms_suspension_travel", "rms_dynamic_tyre_load",
+                 "weighted_rms_acceleration_mean"):
+        np.testing.assert_array_equal(local[name].values, distributed[name].values,
+                                      err_msg=name)
+    np.testing.assert_array_equal(local["failed"].values, distributed["failed"].values)
