@@ -67,4 +67,5 @@ def test_every_parameter_is_documented_with_a_unit(qualname, function):
                          [(q, f) for q, f in FUNCTIONS if q.startswith("airsusp.physics")])
 def test_physics_functions_cite_an_equation(qualname, function):
     doc = inspect.getdoc(function) or ""
-    assert re.search(r"Eq\.|Eqs\.|docs/model\.md|\[\d+\.\d+\]", doc), f"{qualname} cites no equation"
+    cites = re.search(r"Eq\.|Eqs\.|docs/model\.md|\[\d+\.\d+\]", doc)
+    assert cites, f"{qualname} cites no equation"
