@@ -140,5 +140,9 @@ def _run(argv: list[str]) -> None:
     except AirsuspError as exc:
         print(f"airsusp: error: {exc}", file=sys.stderr)
         sys.exit(1)
+    if result == 130:
+        # typer turns Ctrl-C into ``return 130`` (standalone_mode=False), silently;
+        # no command returns 130 itself.
+        raise KeyboardInterrupt
     if isinstance(result, int) and result:
         sys.exit(result)
