@@ -118,3 +118,94 @@ def test_two_dof_defaults_are_the_golden_car_scaled_to_the_sprung_mass(paper):
 def test_valve_parameters_are_checked(paper, name, value):
     with pytest.raises(ParameterError, match=name):
         paper.replace(**{name: value})
+
+
+# -- hardening (issue 12): every malformed input names itself -------------------------
+@pytest.mark.parametrize("content, name", [
+    (b"\xff\xfe\x00binary", "config"),
+    ("[parameters]\nmass = 1500.0 # caf\xe9\n".encode("latin-1"), "config"),
+    (b"parameters = 5\n", "parameters"),
+    (b'parameters = "x"\n', "parameters"),
+    (b"", "config"),
+    (b'[preset]\nname = "mine"\n', "preset"),
+    (b"[parametres]\nmass = 1.0\n", "parametres"),
+    (b'[parameters]\nmass = "1500"\n', "mass"),
+    (b"[parameters]\nmas = 1500.0\n", "mas"),
+    (b"base = 3\n", "base"),
+])
+def test_bad_config_file_names_the_problem(tmp_path, content, name):
+    path = tmp_path / "c.toml"
+    path.write_bytes(content)
+    with pytest.raises(ParameterError) as info:
+        load_config(path)
+    assert info.value.name == name
+
+
+def test_misspelt_names_suggest_the_closest_everywhere(tmp_path):
+    path = tmp_path / "c.toml"
+    path.write_text("[parameters]\nmas = 1500.0\n")
+    for call in (lambda: load_config(path), lambda: apply_overrides(Parameters(), ["mas=1500"]),
+                 lambda: Parameters(mas=1500.0), lambda: Parameters().replace(damping_=3.0)):
+        with pytest.raises(ParameterError, match="did you mean '(mass|damping)'"):
+            call()
+
+
+def test_duplicate_override_is_an_error_naming_it():
+    with pytest.raises(ParameterError, match="given twice") as info:
+        apply_overrides(Parameters(), ["mass=1500", "mass=1600"])
+    assert info.value.name == "mass"
+    with pytest.raises(ParameterError, match="given twice"):
+        apply_overrides(Parameters(), ["volume_slope=0.05", "volume_slope=0.06"])
+
+
+@pytest.mark.parametrize("changes, name", [
+    ({"mass": "1800"}, "mass"), ({"mass": True}, "mass"), ({"mass": None}, "mass"),
+    ({"geometry": None}, "geometry"), ({"geometry": "affine"}, "geometry"),
+    ({"force_law": 3}, "force_law"), ({"air_spring": None}, "air_spring"),
+])
+def test_wrong_types_in_the_api_are_errors(changes, name):
+    with pytest.raises(ParameterError) as info:
+        Parameters(**changes)
+    assert info.value.name == name
+
+
+def test_numpy_numbers_are_numbers():
+    import numpy as np
+
+    assert Parameters(mass=np.int64(1500), damping=np.float32(4000.0)).mass == 1500.0
+
+
+def test_fixed_valve_outside_the_switching_range_is_legal_everywhere(tmp_path):
+    # docs/parameters.md: valve_diameter is the fixed law's orifice, independent of the
+    # [valve_d_min, valve_d_max] pair the switching laws choose between (Figure 8
+    # sweeps 40 mm with d_max = 20 mm); every entry point keeps it as given.
+    api = Parameters(valve_diameter=0.05, valve_d_max=0.02)
+    override = apply_overrides(Parameters(), ["valve_diameter=0.05"])
+    path = tmp_path / "c.toml"
+    path.write_text("[parameters]\nvalve_diameter = 0.05\nvalve_d_max = 0.02\n")
+    config = load_config(path)
+    assert api.valve_diameter == override.valve_diameter == config.valve_diameter == 0.05
+    with pytest.raises(ParameterError, match="valve_d_max"):
+        Parameters(valve_d_min=0.03, valve_d_max=0.02)
+
+
+def test_api_entry_points_name_wrong_objects():
+    from airsusp import Sine, frequency_response, simulate
+    from airsusp.errors import ArgumentTypeError
+
+    params = Parameters()
+    for call, name in [(lambda: frequency_response(None, 1.3), "params"),
+                       (lambda: simulate(params, excitation=1.3, duration=1.0), "excitation"),
+                       (lambda: simulate(None, Sine(1.3), 1.0), "params"),
+                       (lambda: frequency_response(params, 1.3, options="x"), "options")]:
+        with pytest.raises(ArgumentTypeError) as info:
+            call()
+        assert info.value.name == name and isinstance(info.value, TypeError)
+    for call, name in [(lambda: Sine(1.3, amplitude=True), "amplitude"),
+                       (lambda: Sine("1.3"), "frequency"),
+                       (lambda: frequency_response(params, "x"), "frequency"),
+                       (lambda: simulate(params, Sine(1.3), "x"), "duration"),
+                       (lambda: simulate(params, Sine(1.3), 1e9), "duration x sample_rate")]:
+        with pytest.raises(ParameterError) as info:
+            call()
+        assert info.value.name == name

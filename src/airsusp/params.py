@@ -306,9 +306,9 @@ def _document_to_parameters(document: dict[str, Any], base: Parameters, source: 
     unknown = [key for key in document if key not in allowed]
     if unknown:
         name = unknown[0]
-        raise ParameterError(f"[{name}]" if isinstance(document[name], dict) else name,
-                             document[name], "one of base = \"PRESET\", the tables "
-                             f"[parameters], [geometry] ({source}; nothing else is read)")
+        what = f"table [{name}]" if isinstance(document[name], dict) else f"key {name}"
+        raise ParameterError(name, document[name], "one of base = \"PRESET\", the tables "
+                             f"[parameters], [geometry] ({source}: the {what} is not read)")
     parameters = document.get("parameters", {})
     if not isinstance(parameters, dict):
         raise ParameterError("parameters", parameters, f"a TOML table [parameters] ({source})")
