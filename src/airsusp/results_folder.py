@@ -39,7 +39,8 @@ from typing import Any
 
 from airsusp.errors import ParameterError
 
-__all__ = ["MANIFEST", "ResultsFolder", "current_umask", "file_mode", "sha256_of"]
+__all__ = ["MANIFEST", "ResultsFolder", "check_output_file", "check_parent_writable",
+           "current_umask", "file_mode", "sha256_of"]
 
 MANIFEST = "manifest.json"
 _TAG = ".airsusp-"
@@ -114,6 +115,48 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
+def check_parent_writable(option: str, path: str | Path, what: str = "file") -> None:
+    """Refuse a path whose folder cannot be made or written (before any computing).
+
+    Parameters
+    ----------
+    option : str
+        The option that gave the path (``out``, ``plot``).
+    path : str or Path
+        A file or folder to be written.
+    what : str
+        ``"file"`` or ``"folder"``, for the message.
+    """
+    path = Path(path)
+    ancestor = path.absolute().parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise ParameterError(option, str(path),
+                             f"a {what} whose folder can be made ({ancestor} is a file)")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise ParameterError(option, str(path), f"a writable place ({ancestor} is read-only)")
+
+
+def check_output_file(option: str, path: str | Path | None) -> None:
+    """Refuse, before computing, an output file that cannot be written (None: no file).
+
+    Parameters
+    ----------
+    option : str
+        The option that gave the path (``out``, ``plot``).
+    path : str or Path or None
+        The file to be written.
+    """
+    if path is None:
+        return
+    if Path(path).is_dir():
+        raise ParameterError(option, str(path), "a file name (this is a folder)")
+    if Path(path).exists() and not os.access(path, os.W_OK):
+        raise ParameterError(option, str(path), "a writable file (this one is read-only)")
+    check_parent_writable(option, path)
+
+
 class ResultsFolder:
     """A results folder written whole or not at all.
 
@@ -148,15 +191,7 @@ class ResultsFolder:
         path = self.path
         if path.exists() and not path.is_dir():
             raise ParameterError(self.option, str(path), "a folder (this is a file)")
-        ancestor = path.parent if path.name else path
-        while not ancestor.exists():
-            ancestor = ancestor.parent
-        if not ancestor.is_dir():
-            raise ParameterError(self.option, str(path),
-                                 f"a folder that can be made ({ancestor} is a file)")
-        if not os.access(ancestor, os.W_OK | os.X_OK):
-            raise ParameterError(self.option, str(path),
-                                 f"a writable place ({ancestor} is read-only)")
+        check_parent_writable(self.option, path, "folder")
         if path.is_dir():
             if not os.access(path, os.R_OK | os.X_OK):
                 raise ParameterError(self.option, str(path), "a readable folder")

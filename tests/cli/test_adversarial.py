@@ -101,6 +101,7 @@ FILES = {
                                                       ("spring_stiffness", 50000)))
                        + b"[frequency]\npoints = 1000\n"),
     "a_file": b"not a folder\n",
+    "folder.csv/keep": b"", "folder.json/keep": b"", "folder.png/keep": b"",
     "full/notes.txt": b"my own notes\n",
 }
 
@@ -141,6 +142,8 @@ _SPRING_DATA = {"--units": "imperial", "--gauge-pressure": "76.6", "--area-compr
 #: Options that only act with another one: (command, option) -> what to add.
 _NEEDS = {("optimize", option): ["--objective", "comfort"]
           for option in ("--road", "--speed", "--duration", "--start", "--seed")}
+#: The suffix a command's --out file takes.
+_SUFFIX = {"tf": ".json", "simulate": ".csv"}
 #: Values a numeric option legitimately takes.
 VALID = {("linear", "--conductance", "inf")}
 
@@ -185,6 +188,10 @@ def _probes() -> list[Probe]:
                 add(["--road", road], "road")
         if "--points" in options:
             add(["--points", "1e12"], "points")
+        for option, suffix in (("--out", _SUFFIX.get(command, ".csv")), ("--plot", ".png")):
+            if option in options and "--overwrite" not in options:   # one file
+                add([option, f"a_file/x{suffix}"], option.lstrip("-"))
+                add([option, f"folder{suffix}"], option.lstrip("-"))
         if "--overwrite" in options:      # a results folder
             add(["--out", "a_file"], "out")
             add(["--out", "a_file/sub"], "out")
@@ -194,6 +201,7 @@ def _probes() -> list[Probe]:
         Probe("simulate", ("--sample-rate", "1e12"), "sample_rate"),
         Probe("simulate", ("--road", "iso8608:C", "--duration", "1e9"), "duration"),
         Probe("simulate", ("--out", "result.txt"), "out"),
+        Probe("tf", ("--out", "result.txt"), "out"),
         Probe("sweep", ("binary.toml",), "study"),
         Probe("sweep", ("latin1.toml",), "study"),
         Probe("sweep", ("missing.toml",), "study"),

@@ -22,6 +22,7 @@ from airsusp.cli.common import (
 )
 from airsusp.errors import ParameterError
 from airsusp.params import parameters_to_mapping
+from airsusp.results_folder import check_output_file
 
 
 def linear_payload(response, params) -> dict:
@@ -78,6 +79,7 @@ def linear_command(
     from airsusp.analysis.linear import linear_transfer_function
 
     params = build_parameters(preset, config, set_)
+    check_output_file("plot", plot)
     frequency = frequency_grid(freq, fmin, fmax, points)
     amplitude_m = parse_number("amplitude", amplitude, "a finite amplitude > 0 [m]",
                                minimum=0.0)

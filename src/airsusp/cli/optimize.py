@@ -22,6 +22,7 @@ from airsusp.cli.common import (
 from airsusp.engine.dispatch import ENGINES
 from airsusp.errors import ParameterError
 from airsusp.params import parameters_to_mapping
+from airsusp.results_folder import check_output_file
 
 OBJECTIVES = ("peak", "linear-peak", "comfort")
 
@@ -83,6 +84,7 @@ def optimize_command(
     )
 
     params = build_parameters(preset, config, set_)
+    check_output_file("plot", plot)
     if objective not in OBJECTIVES:
         raise ParameterError("objective", objective, "one of " + ", ".join(OBJECTIVES))
     if engine is not None and engine not in ENGINES:

@@ -18,6 +18,7 @@ from airsusp.cli.common import (
 )
 from airsusp.errors import ParameterError
 from airsusp.excitation import Multisine, Sine
+from airsusp.results_folder import check_output_file
 from airsusp.roads import ROAD_SYNTAX, parse_road
 from airsusp.simulation import simulate
 
@@ -65,6 +66,8 @@ def simulate_command(
     rate = parse_number("sample-rate", sample_rate, "a finite rate > 0 [Hz]", minimum=0.0)
     if out.suffix.lower() not in (".csv", ".nc"):
         raise ParameterError("out", str(out), "a file ending in .csv or .nc")
+    check_output_file("out", out)
+    check_output_file("plot", plot)
     speed_m_s = parse_number("speed", speed, "a finite speed > 0 [m/s]", minimum=0.0)
     seed_n = int(parse_number("seed", seed, "an integer >= 0", integer=True, minimum=0,
                               strict_minimum=False))

@@ -25,6 +25,7 @@ from airsusp.engine.cases import SteadyOptions
 from airsusp.engine.dispatch import ENGINES
 from airsusp.errors import ParameterError
 from airsusp.params import Parameters, parameters_to_mapping
+from airsusp.results_folder import check_output_file
 
 
 def tf_payload(response: FrequencyResponse, params: Parameters) -> dict:
@@ -72,6 +73,10 @@ def tf_command(
 ) -> None:
     """Transfer function H(f) = |Z|/|Z0| of the body displacement (docs/model.md section 6)."""
     params = build_parameters(preset, config, set_)
+    if out is not None and out.suffix.lower() not in (".nc", ".csv", ".json"):
+        raise ParameterError("out", str(out), "a file ending in .nc, .csv or .json")
+    check_output_file("out", out)
+    check_output_file("plot", plot)
     amplitude_m = parse_number("amplitude", amplitude, "a finite amplitude > 0 [m]",
                                minimum=0.0)
     if method not in ("stepped", "multisine"):
