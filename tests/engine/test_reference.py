@@ -127,3 +127,26 @@ def test_sampled_bump_is_not_stepped_over(paper):
     run = simulate(paper, Sampled(t, bump, np.gradient(bump, t)), duration=3.0,
                    sample_rate=200)
     assert np.max(np.abs(run["body_displacement"])) > 1e-4
+
+
+def test_integrator_failure_reports_the_state_where_it_failed(paper, monkeypatch):
+    # The solver gives up after evaluating the model at t = 0.37 s: the error names
+    # that time and state, not the segment's start (issue 12).
+    import scipy.integrate
+    from scipy.integrate._ivp.ivp import OdeResult
+
+    seen = {}
+
+    def failing(fun, t_span, y0, **kwargs):
+        seen["start"] = np.array(y0, dtype=float)
+        seen["later"] = seen["start"] * (1 + 1e-3) + 1e-4
+        fun(0.37, seen["later"])
+        return OdeResult(t=np.array([]), y=np.empty((len(y0), 0)), success=False,
+                         message="forced failure", status=-1, t_events=None, y_events=None)
+
+    monkeypatch.setattr(scipy.integrate, "solve_ivp", failing)
+    with pytest.raises(PhysicalRangeError, match="integrator failed: forced failure") as info:
+        simulate(paper, Sine(1.3), 1.0)
+    assert info.value.time == pytest.approx(0.37)
+    np.testing.assert_allclose(list(info.value.state.values()), seen["later"])
+    assert not np.allclose(list(info.value.state.values()), seen["start"])
