@@ -71,6 +71,16 @@ def no_simulation(monkeypatch):
                          (airsusp.engine.reference, "simulate_reference"),
                          (airsusp.engine.warmup, "warm_up")):
         monkeypatch.setattr(module, name, _tripwire)
+    import importlib
+
+    for module_name, name in (("airsusp.engine.timedomain", "simulate_many"),
+                              ("airsusp.engine.batch_history", "simulate_batch")):
+        try:                             # engines that may or may not exist yet
+            module = importlib.import_module(module_name)
+        except ImportError:
+            continue
+        if hasattr(module, name):
+            monkeypatch.setattr(module, name, _tripwire)
     try:
         import scipy.integrate
         monkeypatch.setattr(scipy.integrate, "solve_ivp", _tripwire)
