@@ -112,7 +112,9 @@ def check_samples(duration: float, sample_rate: float, bytes_per_sample: float =
 
 #: Memory one steady-state run (one frequency of one curve) holds until the
 #: results are written [bytes]: its case, its record in the batch, its H,
-#: period multiple and switch counts, and its share of the Dataset.
+#: period multiple and switch counts, and its share of the Dataset. Measured:
+#: 3.5 kB per run (tracemalloc peak of ``run_studies``, fig5_damping at 200
+#: points, 804 runs, batch engine).
 RUN_BYTES = 4096
 
 
@@ -142,9 +144,11 @@ def check_frequencies(name: str, value: object, count: float, curves: int = 1) -
 #: Default most steady-state runs one command starts (``--max-runs``).
 MAX_RUNS = 1_000_000
 
-#: CPU time of one steady-state run on the batch engine [s]: ``reproduce``'s
-#: 2582 runs take 3.9-6 s of batch time on two cores (docs/performance.md).
-RUN_SECONDS = 2e-3
+#: CPU time of one steady-state run on the batch engine [s], rounded up:
+#: ``reproduce``'s 2582 runs take 3.9-6 s of batch time on two cores
+#: (docs/performance.md), and fig5_damping at 200 points took 6.6 ms of CPU
+#: per run on a loaded machine.
+RUN_SECONDS = 5e-3
 
 
 def check_run_count(runs: int, limit: int = MAX_RUNS, option: str = "--max-runs") -> int:
