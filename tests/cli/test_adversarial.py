@@ -71,6 +71,16 @@ def no_simulation(monkeypatch):
                          (airsusp.engine.reference, "simulate_reference"),
                          (airsusp.engine.warmup, "warm_up")):
         monkeypatch.setattr(module, name, _tripwire)
+    import importlib
+
+    for module_name, name in (("airsusp.engine.timedomain", "simulate_many"),
+                              ("airsusp.engine.batch_history", "simulate_batch")):
+        try:                             # engines that may or may not exist yet
+            module = importlib.import_module(module_name)
+        except ImportError:
+            continue
+        if hasattr(module, name):
+            monkeypatch.setattr(module, name, _tripwire)
     try:
         import scipy.integrate
         monkeypatch.setattr(scipy.integrate, "solve_ivp", _tripwire)
@@ -101,6 +111,7 @@ FILES = {
                                                       ("spring_stiffness", 50000)))
                        + b"[frequency]\npoints = 1000\n"),
     "a_file": b"not a folder\n",
+    "folder.csv/keep": b"", "folder.json/keep": b"", "folder.png/keep": b"",
     "full/notes.txt": b"my own notes\n",
 }
 
@@ -141,6 +152,8 @@ _SPRING_DATA = {"--units": "imperial", "--gauge-pressure": "76.6", "--area-compr
 #: Options that only act with another one: (command, option) -> what to add.
 _NEEDS = {("optimize", option): ["--objective", "comfort"]
           for option in ("--road", "--speed", "--duration", "--start", "--seed")}
+#: The suffix a command's --out file takes.
+_SUFFIX = {"tf": ".json", "simulate": ".csv"}
 #: Values a numeric option legitimately takes.
 VALID = {("linear", "--conductance", "inf")}
 
@@ -185,6 +198,10 @@ def _probes() -> list[Probe]:
                 add(["--road", road], "road")
         if "--points" in options:
             add(["--points", "1e12"], "points")
+        for option, suffix in (("--out", _SUFFIX.get(command, ".csv")), ("--plot", ".png")):
+            if option in options and "--overwrite" not in options:   # one file
+                add([option, f"a_file/x{suffix}"], option.lstrip("-"))
+                add([option, f"folder{suffix}"], option.lstrip("-"))
         if "--overwrite" in options:      # a results folder
             add(["--out", "a_file"], "out")
             add(["--out", "a_file/sub"], "out")
@@ -194,6 +211,7 @@ def _probes() -> list[Probe]:
         Probe("simulate", ("--sample-rate", "1e12"), "sample_rate"),
         Probe("simulate", ("--road", "iso8608:C", "--duration", "1e9"), "duration"),
         Probe("simulate", ("--out", "result.txt"), "out"),
+        Probe("tf", ("--out", "result.txt"), "out"),
         Probe("sweep", ("binary.toml",), "study"),
         Probe("sweep", ("latin1.toml",), "study"),
         Probe("sweep", ("missing.toml",), "study"),
