@@ -437,10 +437,9 @@ class DaskRunner:
             step = max(1, remaining.size // (pilot_size * workers))
             pilot = remaining[::step][:pilot_size * workers]
             remaining = np.setdiff1d(remaining, pilot, assume_unique=True)
-            futures = as_completed([submit(part) for part in np.array_split(pilot, workers)
-                                    if part.size])
             cost = []
-            for future in futures:
+            for future in as_completed([submit(part) for part in np.array_split(pilot, workers)
+                                        if part.size]):
                 collect(future)
                 stats = self.chunks[-1]
                 cost.append(stats.elapsed / max(stats.runs, 1))
@@ -450,14 +449,13 @@ class DaskRunner:
             write = float(np.median(self._write_seconds)) if self._write_seconds else 0.0
             size = int(max(self.target_seconds, 2.0 * workers * write) / per_run)
         else:
-            futures = as_completed([])
             size = self.chunk_size
         if remaining.size:
             size = max(1, min(size, math.ceil(remaining.size / (2 * workers))))
             chunk_count = math.ceil(remaining.size / size)
-            for j in range(chunk_count):
-                futures.add(submit(remaining[j::chunk_count]))
-            for future in futures:
+            # A fresh iterator: an exhausted as_completed may miss futures added later.
+            for future in as_completed([submit(remaining[j::chunk_count])
+                                        for j in range(chunk_count)]):
                 collect(future)
 
     def _collect(self, future: Any, indices: np.ndarray, gathered: _Gathered, store: Any,
