@@ -514,11 +514,12 @@ def build_report(datasets: Mapping[str, xr.Dataset], figures: Mapping[str, bytes
         run_points = None
         if grids:
             wanted = {c.identifier for c, _ in evaluated}
-            grid_verdicts = {n: [(c, a) for c, a in evaluate_claims(studies)
-                                 if c.identifier in wanted]
-                             for n, studies in grids.items()}
             run_points = next((n for n, studies in grids.items()
                                if all(studies.get(k) is v for k, v in datasets.items())), None)
+            grid_verdicts = {n: evaluated if n == run_points else
+                             [(c, a) for c, a in evaluate_claims(studies)
+                              if c.identifier in wanted]
+                             for n, studies in grids.items()}
         document.add(*_summary_section(evaluated, grid_verdicts, run_points,
                                        set(simulated_grids)))
     document.add(*_model_section(datasets, first))
