@@ -76,10 +76,12 @@ def grid_studies(studies: list[Study], grids: list[int]) -> list[Study]:
             for n in grids for s in studies if s.name != "valve_optimum"]
 
 
-def _split_grids(datasets: dict, grids: list[int]) -> tuple[dict, dict]:
-    main = {k: v for k, v in datasets.items() if "__p" not in k}
-    extra = {n: {k.rsplit("__p", 1)[0]: v for k, v in datasets.items()
-                 if k.endswith(f"__p{n}")} for n in grids}
+def _split_grids(datasets: dict, studies: list[Study], grids: list[int]
+                 ) -> tuple[dict, dict]:
+    """The run's own studies, and the extra grids' by number of points (original names)."""
+    main = {s.name: datasets[s.name] for s in studies}
+    extra = {n: {s.name: datasets[f"{s.name}__p{n}"] for s in studies
+                 if f"{s.name}__p{n}" in datasets} for n in grids}
     return main, extra
 
 
@@ -111,7 +113,7 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
     total = count_runs(everything)
     with _progress(total, quiet) as bar:
         datasets = run_studies(everything, engine=engine, progress=bar.update)
-    datasets, extra = _split_grids(datasets, grids)
+    datasets, extra = _split_grids(datasets, studies, grids)
     run_time = time.perf_counter() - start
     meta = {
         "command": command,
