@@ -201,6 +201,7 @@ def test_reproduce_judges_the_claims_on_extra_grids(tmp_path, stand_in_engine, c
     report = (out / "report.md").read_text()
     table = report[report.index("### How the verdicts depend on the grid"):]
     assert "| claim | 12 points | 21 points (this run) | on the grids |" in table
+    assert "| [R4a](" in table and "| [R5a](" not in table      # claims of the run only
     with xr.open_dataset(out / "results.nc", engine="h5netcdf") as results:
         assert results["fig4_stiffness"].sizes["frequency"] == 21      # the extra grid is
         assert not [v for v in results.data_vars if "__p" in str(v)]  # not in the file

@@ -279,7 +279,9 @@ def _grid_section(evaluated: list, grids: Mapping[int, list], run_points: int,
     by_grid = {n: {c.identifier: a for c, a in found} for n, found in grids.items()}
     rows = []
     changed = []
-    for claim, _ in evaluated:
+    for claim, assessment in evaluated:
+        if assessment.status == NOT_EVALUATED:
+            continue
         statuses = [by_grid[n][claim.identifier].status for n in sizes]
         cells = [_verdict_cell(by_grid[n][claim.identifier]) for n in sizes]
         moves = len(set(statuses)) > 1
