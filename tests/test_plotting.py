@@ -92,3 +92,14 @@ def test_the_bode_plot_shows_magnitude_and_phase():
     fig, ax = plot_transfer_functions([response(h)], phases=[None])
     assert len(fig.axes) == 1         # no phase known: magnitude only
     plt.close(fig)
+
+
+def test_a_phase_coordinate_gives_the_phase_panel_in_degrees():
+    h = resonance()
+    with_phase = response(h).assign_coords(
+        phase=("frequency", -np.arctan2(FREQUENCY, 1.3), {"units": "rad"}))
+    fig, axes = plot_transfer_functions([with_phase, response(h)])
+    assert len(axes) == 2
+    np.testing.assert_allclose(axes[1].get_lines()[0].get_ydata(),
+                               -np.degrees(np.arctan2(FREQUENCY, 1.3)))
+    plt.close(fig)

@@ -136,6 +136,16 @@ def _styled(function):
     return wrapper
 
 
+def _phase_degrees(response) -> np.ndarray | None:
+    """A response's ``phase`` coordinate in degrees, or None."""
+    coords = getattr(response, "coords", {})
+    if "phase" not in coords:
+        return None
+    phase = np.asarray(coords["phase"].values, dtype=float)
+    unit = str(coords["phase"].attrs.get("units", "rad")).lower()
+    return phase if unit.startswith("deg") else np.degrees(phase)
+
+
 @_styled
 def plot_transfer_functions(responses: Sequence, labels: Sequence[str] | None = None,
                             title: str | None = None, ax=None,
@@ -160,6 +170,8 @@ def plot_transfer_functions(responses: Sequence, labels: Sequence[str] | None = 
     phases : sequence of array or None, optional
         Phase of Z relative to Z0 of each response [deg] (None: not known);
         with any phase given, a phase panel is drawn under the magnitude.
+        Default: each response's ``phase`` coordinate, if it has one (its
+        ``units`` attribute ``rad`` or ``degree``).
 
     Returns
     -------
@@ -168,7 +180,7 @@ def plot_transfer_functions(responses: Sequence, labels: Sequence[str] | None = 
     """
     plt = _pyplot()
     labels = list(labels) if labels is not None else [None] * len(responses)
-    phases = list(phases) if phases is not None else [None] * len(responses)
+    phases = list(phases) if phases is not None else [_phase_degrees(r) for r in responses]
     with_phase = ax is None and any(p is not None for p in phases)
     if with_phase:
         fig, (ax, phase_ax) = plt.subplots(2, 1, figsize=(7.5, 6.0), sharex=True,
