@@ -28,7 +28,7 @@ __all__ = ["run_parameters", "sample_outputs"]
 _QUARTER2 = get_model("quarter2").code
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # nogil: reductions may run in threads beside the engine
 def _sample_kernel(model_code, states, p, heights, volumes, areas, extrapolate, diameters,
                    displacement, velocity, velocity_index, pressure_index, acceleration,
                    mass_flow):

@@ -242,7 +242,7 @@ def plot_comparison(payload: dict):
     fig.suptitle(f"{payload['model']}, road {payload['road']} at {payload['speed_m_s']:g} m/s, "
                  f"{payload['duration_s']:g} s (orange: switching laws, blue: fixed valves)"
                  + ("\nfailed: " + ", ".join(failed) if failed else ""), fontsize=9)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.45 / fig.get_figheight()))  # room: title
     return fig, axes
 
 

@@ -130,7 +130,7 @@ def plot_road_study(dataset: xr.Dataset):
     One column per speed, one pair of rows (a_w, DLC) per road; swept
     parameters other than the law are pooled into each box. A law whose
     runs all failed gets no box but its name and reason (``chatters``) in
-    the panel; partly failed laws show ``n failed`` under their box.
+    the panel; a partly failed law shows the count and reason under its box.
 
     Parameters
     ----------
@@ -181,7 +181,8 @@ def plot_road_study(dataset: xr.Dataset):
                                 rotation=90, ha="center", va="center", fontsize=7,
                                 color="tab:red")
                     elif notes[i]:
-                        ax.text(positions[i], low, f"{notes[i]} failed", rotation=90,
+                        kind = _failure_kind(dataset, {"road": r, "speed": s, "law": i})
+                        ax.text(positions[i], low, f"{notes[i]} {kind}", rotation=90,
                                 ha="center", va="bottom", fontsize=6, color="tab:red")
                 if not shown and not any(notes):
                     ax.text(0.5, 0.5, "not defined for this model", transform=ax.transAxes,
@@ -197,7 +198,7 @@ def plot_road_study(dataset: xr.Dataset):
                  f"{dataset.attrs.get('model', '')}, {seeds} seed(s), "
                  f"{dataset.attrs.get('duration_s', 0):g} s per run; orange: switching "
                  "laws, blue: fixed valves, triangle: mean", fontsize=9)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.5 / fig.get_figheight()))  # room: title
     return fig, axes
 
 
