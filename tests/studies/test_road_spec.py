@@ -81,6 +81,7 @@ def _document(edit):
     (lambda d: d["road"].pop("seeds"), "road.seeds"),
     (lambda d: d["control"].update(valves=[0.0, 20.0]), "control.valves"),  # mm by mistake
     (lambda d: d["control"].update(laws=["direct", "nope"]), "control.laws"),
+    (lambda d: d["control"].update(laws=["fixed"]), "control.laws"),  # use valves = [...]
     (lambda d: d["study"].update(kind="other"), "study.kind"),
     (lambda d: d["sweep"][0].update(parameter="mas"), "sweep.parameter"),
 ])

@@ -244,9 +244,10 @@ class RoadStudy:
             laws = (self.laws,) if isinstance(self.laws, str) else tuple(self.laws)
             switching = [n for n, law in CONTROLLERS.items() if law.switching]
             for law in laws:
-                if law not in CONTROLLERS:
-                    raise ParameterError("laws", law, "valve laws: " + ", ".join(switching)
-                                         + " (or \"all\")")
+                if law not in switching:  # passive valves go in valves = [...]
+                    raise ParameterError("laws", law, "switching valve laws: "
+                                         + ", ".join(switching) + " (or \"all\"; fixed "
+                                         "valves: valves = [diameters in m])")
             object.__setattr__(self, "laws", laws)
         valves = tuple(self.valves) if isinstance(self.valves, list | tuple | np.ndarray) \
             else (self.valves,)
