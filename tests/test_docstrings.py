@@ -14,6 +14,9 @@ MODULES = [
     "airsusp.control", "airsusp.models.suspension", "airsusp.roads",
     "airsusp.analysis.comfort", "airsusp.analysis.linear", "airsusp.analysis.spring_rate",
     "airsusp.analysis.resonance", "airsusp.analysis.frequency_response",
+    "airsusp.analysis.statistics", "airsusp.analysis.dissipation",
+    "airsusp.analysis.sample_outputs", "airsusp.studies.road_runner",
+    "airsusp.studies.road_output", "airsusp.studies.road_spec",
 ]
 UNITLESS_TYPES = ("int", "bool", "str", "ndarray", "callable", "Parameters", "SimulationResult",
                   "SteadyOptions", "Multisine", "sequence", "xarray", "dict", "Sampled", "list",

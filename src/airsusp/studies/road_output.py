@@ -42,7 +42,13 @@ def _cells(value) -> str:
 
 
 def road_csv(dataset: xr.Dataset) -> str:
-    """CSV text, one row per run: coordinates, controller, valve diameter, figures, failure."""
+    """CSV text, one row per run: coordinates, controller, valve diameter, figures, failure.
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        :func:`airsusp.studies.road_runner.run_road_study` output.
+    """
     grid = list(dataset["failed"].dims)
     out = io.StringIO()
     header = [f"{d} [{dataset[d].attrs['units']}]" if "units" in dataset[d].attrs else d
@@ -65,7 +71,13 @@ def road_csv(dataset: xr.Dataset) -> str:
 
 
 def road_summary_csv(dataset: xr.Dataset) -> str:
-    """CSV text, one row per law and point: mean and 95 % limits of every figure over seeds."""
+    """CSV text, one row per law and point: mean and 95 % limits of every figure over seeds.
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        :func:`airsusp.studies.road_runner.run_road_study` output.
+    """
     grid = list(dataset["valid_seeds"].dims)
     out = io.StringIO()
     header = [f"{d} [{dataset[d].attrs['units']}]" if "units" in dataset[d].attrs else d
@@ -92,7 +104,13 @@ def _failure_kind(dataset: xr.Dataset, selection: dict) -> str:
 
 
 def road_summary_table(dataset: xr.Dataset) -> str:
-    """Text table: per road, speed (and parameter point) and law, a_w and DLC mean [95 % CI]."""
+    """Text table: per road, speed (and parameter point) and law, a_w and DLC mean [95 % CI].
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        :func:`airsusp.studies.road_runner.run_road_study` output.
+    """
     grid = list(dataset["valid_seeds"].dims)
     seeds = dataset.sizes["seed"]
     header = (f"{'road':<14} {'speed':>6} {'law':<24} {'a_w [m/s2] mean [95% CI]':>30} "
@@ -203,7 +221,13 @@ def plot_road_study(dataset: xr.Dataset):
 
 
 def road_writers(dataset: xr.Dataset) -> dict:
-    """File name -> function writing it at a given path (see the module docstring)."""
+    """File name -> function writing it at a given path (see the module docstring).
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        :func:`airsusp.studies.road_runner.run_road_study` output.
+    """
     name = dataset.attrs["study"]
 
     def _figure(path) -> None:

@@ -143,7 +143,7 @@ def run_road_study(study: RoadStudy, engine: str | None = None,
     Parameters
     ----------
     study : RoadStudy
-        The grid.
+        The grid [-].
     engine : str, optional
         Time-domain engine, ``batch`` (default) or ``reference``.
     progress : callable, optional
@@ -185,7 +185,27 @@ def run_road_study(study: RoadStudy, engine: str | None = None,
 
 def road_dataset(study: RoadStudy, values: dict[str, np.ndarray], failed: np.ndarray,
                  chattered: np.ndarray, failure: np.ndarray, engine: str) -> xr.Dataset:
-    """Label the per-run figures and add the statistics over seeds (see :func:`run_road_study`)."""
+    """Label the per-run figures and add the statistics over seeds (see :func:`run_road_study`).
+
+    Parameters
+    ----------
+    study : RoadStudy
+        The grid [-].
+    values : dict
+        Figure name -> array over the study's dims [unit of :data:`ROAD_METRICS`].
+    failed : ndarray
+        Whether each run failed.
+    chattered : ndarray
+        Whether each run failed because the ideal valve chatters.
+    failure : ndarray
+        Each run's failure reason ("" if none).
+    engine : str
+        Engine name, kept in the attributes.
+
+    Returns
+    -------
+    xarray.Dataset
+    """
     dims = list(study.dims)
     variables: dict[str, tuple] = {}
     for name, (unit, description) in ROAD_METRICS.items():
@@ -232,7 +252,17 @@ def road_dataset(study: RoadStudy, values: dict[str, np.ndarray], failed: np.nda
 
 
 def failures(dataset: xr.Dataset) -> list[str]:
-    """One line per failed run: its coordinates and the reason."""
+    """One line per failed run: its coordinates and the reason.
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        :func:`run_road_study` output.
+
+    Returns
+    -------
+    list of str
+    """
     lines = []
     stacked = dataset["failed"]
     for index in zip(*np.nonzero(stacked.values), strict=True):
@@ -246,6 +276,16 @@ def failures(dataset: xr.Dataset) -> list[str]:
 
 
 def studies_of(studies: Sequence) -> tuple[list, list[RoadStudy]]:
-    """Split a list of studies into frequency studies and road studies."""
+    """Split a list of studies into frequency studies and road studies.
+
+    Parameters
+    ----------
+    studies : sequence
+        Studies of either kind.
+
+    Returns
+    -------
+    (list of Study, list of RoadStudy)
+    """
     roads = [s for s in studies if isinstance(s, RoadStudy)]
     return [s for s in studies if not isinstance(s, RoadStudy)], roads
