@@ -138,3 +138,35 @@ def test_cases_share_the_road_of_a_seed(paper):
     assert cases[2].params.valve_diameter == 0.01
     assert cases.grid_index(4) == (0, 0, 1, 1)  # speed 10, law inverted, seed 1
     assert cases.grid_index(6) == (0, 1, 0, 0)
+
+
+def test_swept_parameter_runs_land_on_their_coordinates(monkeypatch, paper):
+    # Orchestration only: the "engine" hands back the case, the "metrics" encode it.
+    import types
+
+    from airsusp.studies import road_runner
+    from airsusp.studies.road_spec import SweepAxis
+
+    def echo(cases, duration, sample_rate=1000.0, **kwargs):
+        yield from enumerate(cases)
+
+    def encode(case, start, travel_limit):
+        value = (case.params.valve_d_max * 1e3 + (100.0 if case.controller.name == "fixed"
+                                                  else 0.0)
+                 + 1e-3 * float(np.std(case.excitation.displacement)))
+        return types.SimpleNamespace(**{name: value for name in ROAD_METRICS})
+
+    monkeypatch.setattr(timedomain, "simulate_many", echo)
+    monkeypatch.setattr(road_runner, "comfort_metrics", encode)
+    study = RoadStudy("grid", roads=("iso8608:B", "iso8608:D"), speeds=(10.0,), seeds=3,
+                      duration=2.0, laws=("direct",), valves=(0.01,), base=paper,
+                      axes=(SweepAxis("valve_d_max", (0.02, 0.03)),))
+    data = run_road_study(study)
+    aw = data["weighted_rms_acceleration"]
+    assert aw.dims == ("road", "speed", "valve_d_max", "law", "seed")
+    whole = np.floor(aw.values)
+    assert np.all(whole[:, :, 0, 0] == 20) and np.all(whole[:, :, 1, 0] == 30)
+    assert np.all(whole[:, :, 0, 1] == 120) and np.all(whole[:, :, 1, 1] == 130)
+    roughness = aw.values - whole
+    assert np.all(roughness[1] > 1.5 * roughness[0])  # class D rougher than B
+    assert len(np.unique(roughness[0, 0, 0, 0])) == 3  # three seeds, three roads
