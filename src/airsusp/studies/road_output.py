@@ -42,7 +42,13 @@ def _cells(value) -> str:
 
 
 def road_csv(dataset: xr.Dataset) -> str:
-    """CSV text, one row per run: coordinates, controller, valve diameter, figures, failure."""
+    """CSV text, one row per run: coordinates, controller, valve diameter, figures, failure.
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        :func:`airsusp.studies.road_runner.run_road_study` output.
+    """
     grid = list(dataset["failed"].dims)
     out = io.StringIO()
     header = [f"{d} [{dataset[d].attrs['units']}]" if "units" in dataset[d].attrs else d
@@ -65,7 +71,13 @@ def road_csv(dataset: xr.Dataset) -> str:
 
 
 def road_summary_csv(dataset: xr.Dataset) -> str:
-    """CSV text, one row per law and point: mean and 95 % limits of every figure over seeds."""
+    """CSV text, one row per law and point: mean and 95 % limits of every figure over seeds.
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        :func:`airsusp.studies.road_runner.run_road_study` output.
+    """
     grid = list(dataset["valid_seeds"].dims)
     out = io.StringIO()
     header = [f"{d} [{dataset[d].attrs['units']}]" if "units" in dataset[d].attrs else d
@@ -92,7 +104,13 @@ def _failure_kind(dataset: xr.Dataset, selection: dict) -> str:
 
 
 def road_summary_table(dataset: xr.Dataset) -> str:
-    """Text table: per road, speed (and parameter point) and law, a_w and DLC mean [95 % CI]."""
+    """Text table: per road, speed (and parameter point) and law, a_w and DLC mean [95 % CI].
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        :func:`airsusp.studies.road_runner.run_road_study` output.
+    """
     grid = list(dataset["valid_seeds"].dims)
     seeds = dataset.sizes["seed"]
     header = (f"{'road':<14} {'speed':>6} {'law':<24} {'a_w [m/s2] mean [95% CI]':>30} "
@@ -130,7 +148,7 @@ def plot_road_study(dataset: xr.Dataset):
     One column per speed, one pair of rows (a_w, DLC) per road; swept
     parameters other than the law are pooled into each box. A law whose
     runs all failed gets no box but its name and reason (``chatters``) in
-    the panel; partly failed laws show ``n failed`` under their box.
+    the panel; a partly failed law shows the count and reason under its box.
 
     Parameters
     ----------
@@ -181,7 +199,8 @@ def plot_road_study(dataset: xr.Dataset):
                                 rotation=90, ha="center", va="center", fontsize=7,
                                 color="tab:red")
                     elif notes[i]:
-                        ax.text(positions[i], low, f"{notes[i]} failed", rotation=90,
+                        kind = _failure_kind(dataset, {"road": r, "speed": s, "law": i})
+                        ax.text(positions[i], low, f"{notes[i]} {kind}", rotation=90,
                                 ha="center", va="bottom", fontsize=6, color="tab:red")
                 if not shown and not any(notes):
                     ax.text(0.5, 0.5, "not defined for this model", transform=ax.transAxes,
@@ -197,12 +216,18 @@ def plot_road_study(dataset: xr.Dataset):
                  f"{dataset.attrs.get('model', '')}, {seeds} seed(s), "
                  f"{dataset.attrs.get('duration_s', 0):g} s per run; orange: switching "
                  "laws, blue: fixed valves, triangle: mean", fontsize=9)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.5 / fig.get_figheight()))  # room: title
     return fig, axes
 
 
 def road_writers(dataset: xr.Dataset) -> dict:
-    """File name -> function writing it at a given path (see the module docstring)."""
+    """File name -> function writing it at a given path (see the module docstring).
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        :func:`airsusp.studies.road_runner.run_road_study` output.
+    """
     name = dataset.attrs["study"]
 
     def _figure(path) -> None:
