@@ -165,6 +165,13 @@ def test_cli_refuses_a_megahertz_sine_at_once(capsys):
     assert "frequency" in err and len(err.strip().splitlines()) == 1
 
 
+def test_cli_refuses_a_sample_rate_below_twice_the_road_frequency(capsys):
+    code, _, err = run_cli(["simulate", "--model", "quarter2", "--road", "iso8608:C",
+                            "--speed", "20", "--duration", "2", "--sample-rate", "100"], capsys)
+    assert code == 2
+    assert "sample_rate" in err and "113.2" in err
+
+
 def test_cli_runs_both_engines(tmp_path, capsys):
     for engine in ("batch", "reference"):
         out = tmp_path / f"{engine}.csv"
