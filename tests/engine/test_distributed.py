@@ -72,8 +72,9 @@ def test_distributed_equals_in_process_bit_for_bit(study, in_process, client, tm
 
 def test_dask_engine_by_name(client, paper):
     frequencies = [1.0, 1.3, 2.0]
-    by_dask = airsusp.frequency_response(paper, frequencies, controller="direct",
-                                         engine="dask")
+    with client.as_current():
+        by_dask = airsusp.frequency_response(paper, frequencies, controller="direct",
+                                             engine="dask")
     by_batch = airsusp.frequency_response(paper, frequencies, controller="direct",
                                           engine="batch")
     np.testing.assert_array_equal(by_dask.values, by_batch.values)

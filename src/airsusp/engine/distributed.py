@@ -146,7 +146,9 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
 
     if scheduler is not None:
         try:
-            client = Client(scheduler, timeout=f"{timeout}s")
+            # Not the default client: a failed connection must not leave dask's
+            # global scheduler set to a client that does not exist.
+            client = Client(scheduler, timeout=f"{timeout}s", set_as_default=False)
         except Exception as exc:  # OSError, TimeoutError, ValueError for a bad address
             reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise ParameterError("scheduler", scheduler,
@@ -164,7 +166,7 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                dashboard_address=":0", env={"NUMBA_NUM_THREADS": "1"},
                                silence_logs=50)
-        client = Client(cluster)
+        client = Client(cluster, set_as_default=False)
     if notice is not None:
         notice(f"dask: {workers} local workers, dashboard {cluster.dashboard_link}")
     try:
@@ -530,10 +532,11 @@ def failure_table(failures: Sequence[RunFailure]) -> str:
 
 
 def _default_client():
-    try:
-        from distributed import default_client
+    from distributed import Client
 
-        return default_client(), None
+    try:
+        # The client made current (``with client.as_current():``) or default.
+        return Client.current(allow_global=True), None
     except ValueError:
         pass
     scheduler = scheduler_from_environment()
@@ -547,8 +550,8 @@ def run_dask(cases: Sequence[Case], options: SteadyOptions | None = None,
              progress: Callable[[int], None] | None = None) -> list[SteadyState]:
     """The ``dask`` engine of :data:`~airsusp.engine.dispatch.ENGINES`.
 
-    Runs on the current dask client (``distributed.Client(...)`` made
-    default), else on ``$AIRSUSP_SCHEDULER``, else on a ``LocalCluster`` of
+    Runs on the current dask client (a ``distributed.Client(...)``, the
+    default one or one made current with ``client.as_current()``), else on ``$AIRSUSP_SCHEDULER``, else on a ``LocalCluster`` of
     one worker per core started for this call. Like the other engines it
     raises :class:`~airsusp.errors.PhysicalRangeError` for a failed run.
 

@@ -141,9 +141,23 @@ def road_chunk(indices: np.ndarray, study: RoadStudy, engine: str = "batch"
     """Runs ``indices`` of a road study reduced to their figures (a dask worker's chunk).
 
     The roads are built on the worker from the study (nothing but run indices
-    travels). Returns the fields ``figures`` (runs x :data:`ROAD_METRICS`) and
-    ``chattered``, the failures by position in the chunk, the worker address
-    and the seconds spent.
+    travels).
+
+    Parameters
+    ----------
+    indices : ndarray of int
+        Run indices in the study's run order (:class:`RoadCases`) [-].
+    study : object
+        The :class:`~airsusp.studies.road_spec.RoadStudy`.
+    engine : str
+        Time-domain engine on the worker.
+
+    Returns
+    -------
+    (dict, dict, str, float)
+        The fields ``figures`` (runs x :data:`ROAD_METRICS`) and
+        ``chattered``, the failures by position in the chunk, the worker
+        address and the seconds spent [s].
     """
     import time
 
@@ -212,8 +226,9 @@ def run_road_study(study: RoadStudy, engine: str | None = None,
         Time-domain engine, ``batch`` (default) or ``reference``.
     progress : callable, optional
         Called with the number of runs finished since its last call.
-    runner : DaskRunner, optional
-        Run in chunks on its dask cluster (:mod:`airsusp.engine.distributed`),
+    runner : object, optional
+        A :class:`~airsusp.engine.distributed.DaskRunner`: run in chunks on its
+        dask cluster (:mod:`airsusp.engine.distributed`),
         each chunk on ``engine`` on a worker; results identical.
 
     Returns
