@@ -51,7 +51,7 @@ _OPTION_NAMES = {"sample_rate": "sample-rate", "travel_limit": "travel-limit",
 def _valves(text: str) -> list[float]:
     allowed = "comma-separated diameters >= 0 [m], e.g. 0,0.005,0.01,0.02,0.04"
     if not text.strip():
-        return []
+        raise ParameterError("valves", text, allowed)
     return [parse_number("valves", item, allowed, minimum=0.0, strict_minimum=False)
             for item in text.split(",")]
 
@@ -311,6 +311,10 @@ def compare_command(
     rate = parse_number("sample-rate", sample_rate, "a finite rate > 0 [Hz]", minimum=0.0)
     limit = parse_number("travel-limit", travel_limit, "a finite travel > 0 [m]", minimum=0.0)
     tolerance = parse_number("rtol", rtol, "a finite tolerance > 0 [-]", minimum=0.0)
+    from airsusp.engine.timedomain import TIME_ENGINES
+
+    if engine not in TIME_ENGINES:
+        raise ParameterError("engine", engine, "one of " + ", ".join(TIME_ENGINES))
     study = comparison_study(params, road, speed_m_s, duration_s, seed_n, model,
                              _valves(valves), start_s, rate, tolerance, limit)
     folder = ResultsFolder(out, overwrite=overwrite)

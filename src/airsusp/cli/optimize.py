@@ -119,6 +119,9 @@ def optimize_command(
                               model=model or "quarter2")
     if objective == "peak":  # the batch engine: a first compile is its own phase
         from airsusp.engine.warmup import prepare
+        from airsusp.models import get_model
+
+        get_model(model or "quarter1")  # a named error before a first compile
 
         with RunProgress() as phase:
             prepare(engine, notify=phase.notice)

@@ -61,8 +61,10 @@ def rebase(study: Study, params: Parameters, reference: str = "paper-default") -
 
 def parse_grids(text: str | None, points: int) -> list[int]:
     """``--grids 30,200`` -> ``[30, 200]`` (the run's own ``--points`` left out)."""
-    if not text:
+    if text is None:
         return []
+    if not text.strip(", "):
+        raise ParameterError("grids", text, "integers >= 2, comma-separated, e.g. 30,200")
     grids = []
     for part in (p.strip() for p in text.split(",") if p.strip()):
         count = int(parse_number("grids", part, "integers >= 2, comma-separated",

@@ -116,7 +116,12 @@ def tf_command(
         option_changes["tolerance"] = parse_number("tolerance", tolerance,
                                                    "a number in (0, 1)", minimum=0.0)
     options = SteadyOptions(**option_changes) if option_changes else None
+    from airsusp.control import get_controller
     from airsusp.engine.warmup import prepare
+    from airsusp.models import get_model
+
+    get_controller(controller)  # named errors before a first compile, not after it
+    get_model(model)
 
     with RunProgress() as phase:  # a first compile: a notice and its own phase on stderr
         compile_time = prepare(engine, notify=phase.notice)
