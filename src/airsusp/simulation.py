@@ -68,8 +68,10 @@ def simulate(params: Parameters, excitation, duration: float, controller: str = 
         The run left the physical range (the time and the state).
     """
     check_samples(finite_number("duration", duration), finite_number("sample_rate", sample_rate))
-    check_time_options(excitation, duration, sample_rate, rtol, method, engine)
+    # The case first: it names wrong objects (params, excitation) before the
+    # options are read from them.
     case = Case(params, excitation, get_controller(controller), get_model(model))
+    check_time_options(excitation, duration, sample_rate, rtol, method, engine)
     ((_, result),) = simulate_many([case], duration, sample_rate, engine=engine, rtol=rtol,
                                    method=method, initial_states=[initial_state])
     if isinstance(result, PhysicalRangeError):

@@ -20,7 +20,7 @@ def test_signal_during_a_run(tmp_path, signum, code, line):
     # A long run on the reference engine (10^5 s of a 1.3 Hz sine).
     process = subprocess.Popen(
         [sys.executable, "-c", SCRIPT, "simulate", "--duration", "100000", "--sample-rate",
-         "1", "--out", str(tmp_path / "h.csv")],
+         "10", "--engine", "reference", "--out", str(tmp_path / "h.csv")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
         # A shell's background job inherits SIGINT ignored: restore Python's Ctrl-C.

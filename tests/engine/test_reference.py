@@ -146,7 +146,7 @@ def test_integrator_failure_reports_the_state_where_it_failed(paper, monkeypatch
 
     monkeypatch.setattr(scipy.integrate, "solve_ivp", failing)
     with pytest.raises(PhysicalRangeError, match="integrator failed: forced failure") as info:
-        simulate(paper, Sine(1.3), 1.0)
+        simulate(paper, Sine(1.3), 1.0, engine="reference")
     assert info.value.time == pytest.approx(0.37)
     np.testing.assert_allclose(list(info.value.state.values()), seen["later"])
     assert not np.allclose(list(info.value.state.values()), seen["start"])
