@@ -551,8 +551,9 @@ def run_dask(cases: Sequence[Case], options: SteadyOptions | None = None,
     """The ``dask`` engine of :data:`~airsusp.engine.dispatch.ENGINES`.
 
     Runs on the current dask client (a ``distributed.Client(...)``, the
-    default one or one made current with ``client.as_current()``), else on ``$AIRSUSP_SCHEDULER``, else on a ``LocalCluster`` of
-    one worker per core started for this call. Like the other engines it
+    default one or one made current with ``client.as_current()``), else on
+    ``$AIRSUSP_SCHEDULER``, else on a ``LocalCluster`` of one worker per core
+    started for this call. Like the other engines it
     raises :class:`~airsusp.errors.PhysicalRangeError` for a failed run.
 
     Parameters
