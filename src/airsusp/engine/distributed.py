@@ -441,7 +441,7 @@ class DaskRunner:
             remaining = np.setdiff1d(remaining, pilot, assume_unique=True)
             cost = []
             for future in as_completed([submit(part) for part in np.array_split(pilot, workers)
-                                        if part.size]):
+                                        if part.size], loop=client.loop):
                 collect(future)
                 stats = self.chunks[-1]
                 cost.append(stats.elapsed / max(stats.runs, 1))
@@ -457,7 +457,7 @@ class DaskRunner:
             chunk_count = math.ceil(remaining.size / size)
             # A fresh iterator: an exhausted as_completed may miss futures added later.
             for future in as_completed([submit(remaining[j::chunk_count])
-                                        for j in range(chunk_count)]):
+                                        for j in range(chunk_count)], loop=client.loop):
                 collect(future)
 
     def _collect(self, future: Any, indices: np.ndarray, gathered: _Gathered, store: Any,
