@@ -42,6 +42,8 @@ import numpy as np
 from airsusp.analysis.dissipation import throttling_power
 from airsusp.analysis.sample_outputs import sample_outputs
 from airsusp.errors import ParameterError
+from airsusp.models import get_model
+from airsusp.models.registry import DEFAULT_ROAD_MODEL
 from airsusp.params import Parameters
 
 __all__ = [
@@ -610,17 +612,17 @@ def switching_law_groups() -> list[tuple[str, ...]]:
     return [tuple(names) for names in groups.values()]
 
 
-def law_plan(model: str = "quarter2", laws: list[str] | None = None,
+def law_plan(model: str = DEFAULT_ROAD_MODEL, laws: list[str] | None = None,
              valve_diameters=DEFAULT_VALVES) -> list[tuple[str, str, float | None]]:
     """The runs of a controller comparison: (label, valve law, fixed diameter [m] or None).
 
     Parameters
     ----------
     model : str
-        ``quarter2`` or ``quarter1``.
+        Model name, one of :data:`~airsusp.models.MODELS`.
     laws : list of str, optional
         Switching laws to run (default: all, aliases run once: ``direct/skyhook``;
-        with ``quarter1`` groundhook is left out, since a base-excited body has
+        with a base-excited model groundhook is left out, since a base-excited body has
         no wheel to hook to the ground: its factor ``-z0'`` is the prescribed
         base velocity, identically zero on a flat stretch).
     valve_diameters : sequence of float
@@ -635,7 +637,7 @@ def law_plan(model: str = "quarter2", laws: list[str] | None = None,
     from airsusp.control import get_controller
 
     groups = switching_law_groups()
-    if laws is None and model == "quarter1":
+    if laws is None and get_model(model).base_excited:
         groups = [g for g in groups if "groundhook" not in g]
     if laws is not None:
         chosen = [get_controller(name).name for name in laws]
@@ -657,7 +659,7 @@ def law_plan(model: str = "quarter2", laws: list[str] | None = None,
 
 
 def compare_controllers(params: Parameters, excitation, duration: float,
-                        model: str = "quarter2", laws: list[str] | None = None,
+                        model: str = DEFAULT_ROAD_MODEL, laws: list[str] | None = None,
                         valve_diameters=DEFAULT_VALVES, start: float = 0.0,
                         sample_rate: float = 1000.0, rtol: float = 1e-6,
                         progress=None, engine: str = "batch",
@@ -677,7 +679,7 @@ def compare_controllers(params: Parameters, excitation, duration: float,
     duration : float
         Simulated time [s].
     model : str
-        ``quarter2`` (default) or ``quarter1``.
+        Model name, one of :data:`~airsusp.models.MODELS` (default the 2-DOF quarter car on a road).
     laws : list of str, optional
         Switching laws to run (:func:`law_plan`).
     valve_diameters : sequence of float

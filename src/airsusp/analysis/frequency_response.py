@@ -34,6 +34,7 @@ from airsusp.engine.cases import Case, SteadyOptions, SteadyState
 from airsusp.errors import ParameterError
 from airsusp.excitation import Multisine, Sine
 from airsusp.models import get_model
+from airsusp.models.registry import DEFAULT_MODEL
 from airsusp.params import Parameters, parameters_to_mapping
 
 if TYPE_CHECKING:
@@ -77,7 +78,7 @@ def validate_frequencies(frequency: float | Sequence[float] | np.ndarray) -> np.
 
 def frequency_response(params: Parameters, frequency: float | Sequence[float] | np.ndarray
                        | None = None, controller: str = "fixed", amplitude: float = 0.012,
-                       method: str = "stepped", model: str = "quarter1",
+                       method: str = "stepped", model: str = DEFAULT_MODEL,
                        engine: str | None = None, options: SteadyOptions | None = None,
                        multisine: Multisine | None = None,
                        progress: Callable[[int], None] | None = None) -> xr.DataArray:
@@ -99,7 +100,8 @@ def frequency_response(params: Parameters, frequency: float | Sequence[float] | 
     method : str
         ``stepped`` or ``multisine``.
     model : str
-        ``quarter1`` (body over base) or ``quarter2`` (body over road).
+        Model name, one of :data:`~airsusp.models.MODELS` (default the paper's
+        base-excited 1-DOF model).
     engine : str, optional
         Engine name (``reference`` or ``batch``); default the fastest.
     options : SteadyOptions, optional
@@ -168,7 +170,7 @@ class FrequencyResponse:
 def frequency_response_values(params: Parameters, frequency: float | Sequence[float]
                               | np.ndarray | None = None, controller: str = "fixed",
                               amplitude: float = 0.012, method: str = "stepped",
-                              model: str = "quarter1", engine: str | None = None,
+                              model: str = DEFAULT_MODEL, engine: str | None = None,
                               options: SteadyOptions | None = None,
                               multisine: Multisine | None = None,
                               progress: Callable[[int], None] | None = None

@@ -56,6 +56,7 @@ from scipy.special import gamma as gamma_function
 from airsusp.analysis.frequency_response import validate_frequencies
 from airsusp.errors import ParameterError
 from airsusp.models import get_model
+from airsusp.models.registry import DEFAULT_MODEL
 from airsusp.params import Parameters, parameters_to_mapping
 from airsusp.physics.constants import ATMOSPHERIC_PRESSURE, critical_pressure_ratio
 from airsusp.physics.orifice import orifice_mass_flow
@@ -461,20 +462,9 @@ def _response_ratios(params: Parameters, model: str, frequency: np.ndarray,
                      air_stiffness: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Body displacement / input and suspension deflection / input (complex) [-].
 
-    quarter1: ``M z'' = -K_s (z - z0)``, K_s = k + i w c + K_air.
-    quarter2: ``M z_s'' = -K_s (z_s - z_u)``,
-    ``m_u z_u'' = K_s (z_s - z_u) - (k_t + i w c_t)(z_u - z_r)``.
+    The model's linearisation hook (:attr:`~airsusp.models.ModelSpec.linear_response`).
     """
-    omega = 2.0 * np.pi * frequency
-    suspension = params.spring_stiffness + 1j * omega * params.damping + air_stiffness
-    inertia = params.mass * omega**2
-    if model == "quarter1":
-        denominator = suspension - inertia
-        return suspension / denominator, inertia / denominator
-    tyre = params.tyre_stiffness + 1j * omega * params.tyre_damping
-    determinant = ((suspension - inertia)
-                   * (suspension + tyre - params.unsprung_mass * omega**2) - suspension**2)
-    return suspension * tyre / determinant, inertia * tyre / determinant
+    return get_model(model).linear_response(params, frequency, air_stiffness)
 
 
 def _consistent_pressure_amplitude(params: Parameters, spring: LinearAirSpring, model: str,
@@ -519,16 +509,17 @@ def _consistent_pressure_amplitude(params: Parameters, spring: LinearAirSpring, 
 def linear_transfer_function(params: Parameters,
                              frequency: float | Sequence[float] | np.ndarray,
                              conductance: float | str | None = None, amplitude: float = 0.012,
-                             model: str = "quarter1", valve_diameter: float | None = None
+                             model: str = DEFAULT_MODEL, valve_diameter: float | None = None
                              ) -> xr.DataArray:
     """Transfer function H(f) = |Z/Z0| of the linearised model [-].
 
-    Mass M (quarter1; and unsprung mass + tyre for quarter2) on ``k``, ``c``
-    and the air spring's complex stiffness :func:`air_spring_complex_stiffness`::
+    Mass M (and, with a wheel, unsprung mass + tyre) on ``k``, ``c`` and the
+    air spring's complex stiffness :func:`air_spring_complex_stiffness`, by
+    the model's linearisation hook (:attr:`~airsusp.models.ModelSpec.linear_response`)::
 
-        quarter1: H = K_s / (K_s - M w^2),  K_s = k + i w c + K_air(w; G)
-        quarter2: H = K_s K_t / ((K_s - M w^2)(K_s + K_t - m_u w^2) - K_s^2),
-                  K_t = k_t + i w c_t
+        1-DOF on a base: H = K_s / (K_s - M w^2),  K_s = k + i w c + K_air(w; G)
+        2-DOF on a tyre: H = K_s K_t / ((K_s - M w^2)(K_s + K_t - m_u w^2) - K_s^2),
+                         K_t = k_t + i w c_t
 
     Parameters
     ----------
@@ -547,7 +538,8 @@ def linear_transfer_function(params: Parameters,
         Input displacement amplitude [m], > 0; used by ``"describing"`` (and to
         report the pressure-difference amplitude otherwise). Default 0.012.
     model : str
-        ``quarter1`` (body over base) or ``quarter2`` (body over road).
+        Model name, one of :data:`~airsusp.models.MODELS` (default the paper's
+        base-excited 1-DOF model).
     valve_diameter : float, optional
         Orifice diameter d [m] for ``None``/``"describing"``; default
         ``params.valve_diameter``.

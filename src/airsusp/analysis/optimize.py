@@ -42,6 +42,7 @@ from airsusp.analysis.linear import (
 from airsusp.engine.cases import SteadyOptions
 from airsusp.errors import ParameterError
 from airsusp.models import get_model
+from airsusp.models.registry import DEFAULT_MODEL, DEFAULT_ROAD_MODEL
 from airsusp.params import Parameters
 
 __all__ = [
@@ -61,7 +62,7 @@ __all__ = [
 
 # -- helpers --------------------------------------------------------------------------
 
-def resonance_band(params: Parameters, model: str = "quarter1", widen: float = 1.3
+def resonance_band(params: Parameters, model: str = DEFAULT_MODEL, widen: float = 1.3
                    ) -> tuple[float, float]:
     """Frequency band [Hz] holding the body resonance for any valve opening.
 
@@ -74,7 +75,7 @@ def resonance_band(params: Parameters, model: str = "quarter1", widen: float = 1
     params : Parameters
         Parameter set.
     model : str
-        ``quarter1`` or ``quarter2`` (the body mode only).
+        Model name, one of :data:`~airsusp.models.MODELS` (the body mode only).
     widen : float
         Factor >= 1 [-] applied below the open and above the closed frequency.
 
@@ -83,7 +84,7 @@ def resonance_band(params: Parameters, model: str = "quarter1", widen: float = 1
     (float, float)
         Lowest and highest frequency [Hz].
     """
-    get_model(model)
+    spec = get_model(model)
     spring = linearise_air_spring(params)
     air = params.air_spring == "on"
     low = params.spring_stiffness + (spring.open_stiffness if air else 0.0)
@@ -91,16 +92,15 @@ def resonance_band(params: Parameters, model: str = "quarter1", widen: float = 1
     if not low > 0:
         raise ParameterError("spring_stiffness", params.spring_stiffness,
                              "a positive total stiffness (spring or air spring) [N/m]")
-    if model == "quarter2":
-        series = params.tyre_stiffness
-        low, high = low * series / (low + series), high * series / (high + series)
+    low = spec.body_mode_stiffness(params, low)
+    high = spec.body_mode_stiffness(params, high)
     f_low = math.sqrt(low / params.mass) / (2.0 * math.pi)
     f_high = math.sqrt(high / params.mass) / (2.0 * math.pi)
     return f_low / widen, f_high * widen
 
 
 def linear_peak(params: Parameters, conductance: float | str | None,
-                band: tuple[float, float] | None = None, model: str = "quarter1",
+                band: tuple[float, float] | None = None, model: str = DEFAULT_MODEL,
                 amplitude: float = 0.012, valve_diameter: float | None = None,
                 points: int = 400) -> tuple[float, float]:
     """Peak of the linearised model's H over a band, and where it is.
@@ -117,7 +117,7 @@ def linear_peak(params: Parameters, conductance: float | str | None,
     band : (float, float), optional
         Frequency band [Hz]; default :func:`resonance_band` (factor 2).
     model : str
-        ``quarter1`` or ``quarter2``.
+        Model name, one of :data:`~airsusp.models.MODELS`.
     amplitude : float
         Input amplitude [m] (describing function).
     valve_diameter : float, optional
@@ -173,7 +173,7 @@ class ConductanceOptimum:
     relaxation_time: float
 
 
-def optimal_conductance(params: Parameters, model: str = "quarter1",
+def optimal_conductance(params: Parameters, model: str = DEFAULT_MODEL,
                         band: tuple[float, float] | None = None) -> ConductanceOptimum:
     """Linear orifice conductance that minimises the linearised model's peak H.
 
@@ -186,7 +186,7 @@ def optimal_conductance(params: Parameters, model: str = "quarter1",
     params : Parameters
         Parameter set (air spring on).
     model : str
-        ``quarter1`` or ``quarter2``.
+        Model name, one of :data:`~airsusp.models.MODELS`.
     band : (float, float), optional
         Frequency band of the peak search [Hz]; default :func:`resonance_band` (factor 2).
 
@@ -275,7 +275,7 @@ class PeakTransmissibility:
     controller : str
         Valve law (``fixed`` for orifice design).
     model : str
-        ``quarter1`` or ``quarter2``.
+        Model name, one of :data:`~airsusp.models.MODELS`.
     engine : str, optional
         Engine name (default: the fastest available).
     options : SteadyOptions, optional
@@ -289,7 +289,7 @@ class PeakTransmissibility:
     frequency: tuple[float, ...] | None = None
     amplitude: float = 0.012
     controller: str = "fixed"
-    model: str = "quarter1"
+    model: str = DEFAULT_MODEL
     engine: str | None = None
     options: SteadyOptions | None = None
     refinements: int = 3
@@ -357,7 +357,7 @@ class LinearPeakTransmissibility:
     amplitude : float
         Input amplitude [m].
     model : str
-        ``quarter1`` or ``quarter2``.
+        Model name, one of :data:`~airsusp.models.MODELS`.
     band : (float, float), optional
         Frequency band [Hz]; default :func:`resonance_band` (factor 2).
     points : int
@@ -366,7 +366,7 @@ class LinearPeakTransmissibility:
 
     conductance: str = "describing"
     amplitude: float = 0.012
-    model: str = "quarter1"
+    model: str = DEFAULT_MODEL
     band: tuple[float, float] | None = None
     points: int = 60
 
@@ -408,7 +408,7 @@ class ComfortIndex:
     controller : str
         Valve law.
     model : str
-        ``quarter1`` or ``quarter2``.
+        Model name, one of :data:`~airsusp.models.MODELS`.
     sample_rate : float
         Output samples per second [Hz].
     """
@@ -419,7 +419,7 @@ class ComfortIndex:
     seed: int = 0
     start: float = 5.0
     controller: str = "fixed"
-    model: str = "quarter2"
+    model: str = DEFAULT_ROAD_MODEL
     sample_rate: float = 500.0
 
     name = "comfort"

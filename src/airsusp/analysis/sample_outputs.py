@@ -17,15 +17,12 @@ from numba import njit
 from airsusp.geometry import geometry_from_mapping
 from airsusp.models import get_model
 from airsusp.models import layout as L
+from airsusp.models.compiled import model_rhs
 from airsusp.models.layout import pack_geometry, pack_parameters
-from airsusp.models.quarter1 import quarter1_rhs
-from airsusp.models.quarter2 import quarter2_rhs
 from airsusp.params import Parameters
 from airsusp.physics.orifice import orifice_mass_flow
 
 __all__ = ["run_parameters", "sample_outputs"]
-
-_QUARTER2 = get_model("quarter2").code
 
 
 @njit(cache=True)
@@ -37,13 +34,9 @@ def _sample_kernel(model_code, states, p, heights, volumes, areas, extrapolate, 
     air_spring = p[L.AIR_SPRING_ON] != 0.0
     for i in range(states.shape[0]):
         y = states[i]
-        # The models are compiled inline; the engine dispatches on the model code too.
-        if model_code == _QUARTER2:
-            quarter2_rhs(y, dy, p, heights, volumes, areas, extrapolate, diameters[i],
-                         displacement[i], velocity[i])
-        else:
-            quarter1_rhs(y, dy, p, heights, volumes, areas, extrapolate, diameters[i],
-                         displacement[i], velocity[i])
+        # The model's own right-hand side, selected by its declared code.
+        model_rhs(model_code, y, dy, p, heights, volumes, areas, extrapolate, diameters[i],
+                  displacement[i], velocity[i])
         acceleration[i] = dy[velocity_index]
         if air_spring:
             mass_flow[i] = orifice_mass_flow(y[pressure_index], y[pressure_index + 1],

@@ -45,10 +45,11 @@ from airsusp.engine.cases import Case, SteadyOptions, SteadyState
 from airsusp.engine.reference import state_scales
 from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.models.layout import PACKED_SIZE, pack_geometry, pack_parameters
+from airsusp.models.registry import MAX_STATES, MODELS
 
 __all__ = ["BatchOptions", "BatchRun", "run_batch", "solve_batch", "valve_has_memory"]
 
-_MAX_STATES = 7  # quarter2 (6) plus a lagging valve's diameter
+_MAX_STATES = MAX_STATES  # the largest model plus a lagging valve's diameter
 #: ``BatchRun.method`` of a run handed to the reference engine.
 METHOD_REFERENCE = 5
 
@@ -268,9 +269,9 @@ def _pack(cases: Sequence[Case], options: SteadyOptions) -> _Packed:
         if getattr(excitation, "period", None) is None or int(excitation.kind) != 0:
             raise ParameterError(f"cases[{i}].excitation", type(excitation).__name__,
                                  "a periodic harmonic input (Sine or Multisine)")
-        if case.model.code not in (0, 1):
+        if MODELS.get(case.model.name) != case.model:
             raise ParameterError(f"cases[{i}].model", case.model.name,
-                                 "a model the batch engine knows (quarter1, quarter2)")
+                                 f"a model the batch engine knows ({', '.join(MODELS)})")
         excitation_arrays.append([np.ascontiguousarray(a, dtype=np.float64)
                                   for a in excitation.arrays()])
         geometries.append(pack_geometry(case.params))

@@ -50,6 +50,7 @@ from airsusp.errors import STATUS_CHATTER, STATUS_MAX_STEPS, STATUS_NONFINITE
 from airsusp.excitation import excitation_input
 from airsusp.models import MODELS
 from airsusp.models import layout as L
+from airsusp.models.compiled import model_lower_velocity, model_rhs
 
 __all__ = [
     "ADVANCE_SIGNATURE",
@@ -75,22 +76,9 @@ __all__ = [
     "valve_diameter",
 ]
 
-# The model functions the kernel dispatches to, taken from the registry
-# itself (no second copy of any right-hand side).
-_QUARTER1 = MODELS["quarter1"]
-_QUARTER2 = MODELS["quarter2"]
-QUARTER1_CODE = _QUARTER1.code
-QUARTER2_CODE = _QUARTER2.code
-_quarter1_rhs = _QUARTER1.rhs
-_quarter2_rhs = _QUARTER2.rhs
-_quarter1_lower = _QUARTER1.lower_velocity
-_quarter2_lower = _QUARTER2.lower_velocity
-
-#: Model code -> (rhs, lower_velocity) the compiled kernel calls.
-MODEL_FUNCTIONS = {
-    QUARTER1_CODE: (_quarter1_rhs, _quarter1_lower),
-    QUARTER2_CODE: (_quarter2_rhs, _quarter2_lower),
-}
+#: Model code -> (rhs, lower_velocity) the compiled kernel calls
+#: (:mod:`airsusp.models.compiled` selects them by the code).
+MODEL_FUNCTIONS = {spec.code: (spec.rhs, spec.lower_velocity) for spec in MODELS.values()}
 
 _F1 = types.float64[::1]
 _F2 = types.float64[:, ::1]
@@ -171,9 +159,7 @@ def make_problem(model, law, p, heights, volumes, areas, extrapolate, kind, firs
 
 @njit(cache=True, inline="always")
 def _lower_velocity(problem, y, input_velocity):
-    if problem[0] == QUARTER2_CODE:
-        return _quarter2_lower(y, input_velocity)
-    return _quarter1_lower(y, input_velocity)
+    return model_lower_velocity(problem[0], y, input_velocity)
 
 
 @njit(cache=True, inline="always")
@@ -215,12 +201,8 @@ def derivative(problem, t, y, dy, mode):
     lag_index = problem[12] + 2  # after the two pressures
     lagged = tau > 0.0 and problem[1] != FIXED
     diameter = y[lag_index] if lagged else command
-    if model == QUARTER2_CODE:
-        status = _quarter2_rhs(y, dy, problem[2], problem[3], problem[4], problem[5],
-                               problem[6], diameter, displacement, velocity)
-    else:
-        status = _quarter1_rhs(y, dy, problem[2], problem[3], problem[4], problem[5],
-                               problem[6], diameter, displacement, velocity)
+    status = model_rhs(model, y, dy, problem[2], problem[3], problem[4], problem[5],
+                       problem[6], diameter, displacement, velocity)
     if lagged:
         dy[lag_index] = (command - y[lag_index]) / tau
     return status

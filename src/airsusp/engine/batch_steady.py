@@ -80,7 +80,6 @@ from airsusp.engine.batch_integrator import (
     COUNTERS,
     PROBE_TIME,
     PROBLEM_TYPE,
-    QUARTER2_CODE,
     SWITCHES,
     initial_signs,
     mode_of,
@@ -89,6 +88,7 @@ from airsusp.engine.batch_integrator import EVALUATIONS as _EVALUATIONS_COUNTER
 from airsusp.engine.periodicity import detect_period_multiple, fourier_coefficient
 from airsusp.excitation import excitation_input
 from airsusp.models import layout as L
+from airsusp.models.compiled import model_response_index, model_spring_deflection
 from airsusp.physics.gas import air_mass
 from airsusp.physics.geometry import interpolate_geometry
 
@@ -159,11 +159,9 @@ _SHOT_UNSTABLE = 2
 
 @njit(cache=True, no_cpython_wrapper=True)
 def _spring_deflection(problem, t, x):
-    """Air-spring deflection h - h_e of the model [m] (z - z0 or z_s - z_u)."""
-    if problem[0] == QUARTER2_CODE:
-        return x[0] - x[2]
+    """Air-spring deflection h - h_e of the model [m] (its declared function)."""
     displacement, _ = excitation_input(problem[7], t, problem[8], problem[9], problem[10])
-    return x[0] - displacement
+    return model_spring_deflection(problem[0], x, displacement)
 
 
 @njit(cache=True)
@@ -649,9 +647,10 @@ def _spectrum(problem, window, count, t_start, period, spp, lines, response, for
     values = np.empty(total)
     inputs = np.empty(total)
     step = period / spp
+    output = model_response_index(problem[0])
     for i in range(total):
         times[i] = t_start + i * step
-        values[i] = window[i, 0]
+        values[i] = window[i, output]
         inputs[i], _ = excitation_input(problem[7], times[i], problem[8], problem[9],
                                         problem[10])
     for q in range(lines.shape[0]):

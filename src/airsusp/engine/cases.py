@@ -16,6 +16,7 @@ from airsusp.control import ValveLaw, get_controller
 from airsusp.errors import ArgumentTypeError, ParameterError, require_type
 from airsusp.excitation import HARMONIC, SAMPLED
 from airsusp.models import ModelSpec, get_model
+from airsusp.models.registry import DEFAULT_MODEL
 from airsusp.params import Parameters
 
 __all__ = ["Case", "SteadyOptions", "SteadyState"]
@@ -28,7 +29,7 @@ class Case:
     params: Parameters
     excitation: Any
     controller: ValveLaw = field(default_factory=lambda: get_controller("fixed"))
-    model: ModelSpec = field(default_factory=lambda: get_model("quarter1"))
+    model: ModelSpec = field(default_factory=lambda: get_model(DEFAULT_MODEL))
 
     def __post_init__(self) -> None:
         require_type("params", self.params, Parameters, "a Parameters set")

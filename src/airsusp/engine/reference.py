@@ -528,7 +528,8 @@ def steady_state_reference(case: Case, options: SteadyOptions | None = None) -> 
     inputs = np.array([excitation_input(integrator.kind, t, *integrator.input_arrays)[0]
                        for t in times])
     lines = np.asarray(excitation.lines, dtype=float)
-    response = np.array([fourier_coefficient(states[:, 0], times, f) for f in lines])
+    output = case.model.response_index
+    response = np.array([fourier_coefficient(states[:, output], times, f) for f in lines])
     forcing = np.array([fourier_coefficient(inputs, times, f) for f in lines])
     switches = sum(n for _, n in chunks) / used
     return SteadyState(lines, response, forcing, multiple if multiple else None,

@@ -8,14 +8,17 @@ base moving as ``z0(t)``::
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from airsusp.models import layout as L
 from airsusp.models.suspension import suspension_element
 
-__all__ = ["STATE_NAMES", "quarter1_rhs"]
+__all__ = ["STATE_NAMES", "STATE_UNITS", "quarter1_body_mode_stiffness",
+           "quarter1_linear_response", "quarter1_rhs", "quarter1_spring_deflection"]
 
 STATE_NAMES = ("body_displacement", "body_velocity", "spring_pressure", "reservoir_pressure")
+STATE_UNITS = ("m", "m/s", "Pa", "Pa")
 BODY_DISPLACEMENT = 0
 BODY_VELOCITY = 1
 SPRING_PRESSURE = 2
@@ -63,3 +66,41 @@ def quarter1_rhs(y, dy, p, heights, volumes, areas, extrapolate, valve_diameter,
 def quarter1_lower_velocity(y, input_velocity):
     """Velocity of the air spring's lower end: the base, z0' [m/s]."""
     return input_velocity
+
+
+@njit(cache=True, inline="always")
+def quarter1_spring_deflection(y, input_displacement):
+    """Air-spring deflection h - h_e = z - z0 [m]."""
+    return y[0] - input_displacement
+
+
+def quarter1_linear_response(params, frequency, air_stiffness):
+    """Body displacement / input and suspension deflection / input (complex) [-].
+
+    docs/model.md section 1 linearised: ``M z'' = -K_s (z - z0)``,
+    ``K_s = k + i w c + K_air``.
+
+    Parameters
+    ----------
+    params : Parameters
+        Parameter set.
+    frequency : ndarray
+        Frequencies [Hz].
+    air_stiffness : ndarray
+        Complex stiffness of the air spring at each frequency [N/m].
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Z/Z0 and (Z - Z0)/Z0 [-].
+    """
+    omega = 2.0 * np.pi * frequency
+    suspension = params.spring_stiffness + 1j * omega * params.damping + air_stiffness
+    inertia = params.mass * omega**2
+    denominator = suspension - inertia
+    return suspension / denominator, inertia / denominator
+
+
+def quarter1_body_mode_stiffness(params, suspension_stiffness):
+    """Stiffness the body mode sees [N/m]: the suspension's own (a rigid base)."""
+    return suspension_stiffness

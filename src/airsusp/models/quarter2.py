@@ -12,15 +12,18 @@ Coordinates are deviations from static equilibrium, so gravity drops out.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from airsusp.models import layout as L
 from airsusp.models.suspension import suspension_element
 
-__all__ = ["STATE_NAMES", "quarter2_rhs"]
+__all__ = ["STATE_NAMES", "STATE_UNITS", "quarter2_body_mode_stiffness",
+           "quarter2_linear_response", "quarter2_rhs", "quarter2_spring_deflection"]
 
 STATE_NAMES = ("body_displacement", "body_velocity", "wheel_displacement", "wheel_velocity",
                "spring_pressure", "reservoir_pressure")
+STATE_UNITS = ("m", "m/s", "m", "m/s", "Pa", "Pa")
 
 
 # Inlined into its callers: the arrays it takes are then not reference-counted
@@ -68,3 +71,33 @@ def quarter2_rhs(y, dy, p, heights, volumes, areas, extrapolate, valve_diameter,
 def quarter2_lower_velocity(y, input_velocity):
     """Velocity of the air spring's lower end: the unsprung mass, z_u' [m/s]."""
     return y[3]
+
+
+@njit(cache=True, inline="always")
+def quarter2_spring_deflection(y, input_displacement):
+    """Air-spring deflection h - h_e = z_s - z_u [m] (the road does not enter)."""
+    return y[0] - y[2]
+
+
+def quarter2_linear_response(params, frequency, air_stiffness):
+    """Body displacement / road and suspension deflection / road (complex) [-].
+
+    docs/model.md section 9 linearised: ``M z_s'' = -K_s (z_s - z_u)``,
+    ``m_u z_u'' = K_s (z_s - z_u) - (k_t + i w c_t)(z_u - z_r)``; parameters
+    ``params``, ``frequency`` [Hz] and ``air_stiffness`` [N/m] and the
+    return values (Z_s/Z_r, (Z_s - Z_u)/Z_r) as in
+    :func:`~airsusp.models.quarter1.quarter1_linear_response`.
+    """
+    omega = 2.0 * np.pi * frequency
+    suspension = params.spring_stiffness + 1j * omega * params.damping + air_stiffness
+    inertia = params.mass * omega**2
+    tyre = params.tyre_stiffness + 1j * omega * params.tyre_damping
+    determinant = ((suspension - inertia)
+                   * (suspension + tyre - params.unsprung_mass * omega**2) - suspension**2)
+    return suspension * tyre / determinant, inertia * tyre / determinant
+
+
+def quarter2_body_mode_stiffness(params, suspension_stiffness):
+    """Stiffness the body mode sees [N/m]: the suspension in series with the tyre."""
+    series = params.tyre_stiffness
+    return suspension_stiffness * series / (suspension_stiffness + series)
