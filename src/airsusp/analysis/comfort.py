@@ -520,20 +520,17 @@ def comfort_metrics(result, start: float = 0.0, curve: str = "Wk",
     weighted = weighted_acceleration(acceleration, rate, curve)
     keep = time >= t0 - 1e-9 / rate
     t = time[keep]
-    body = result.states["body_displacement"][keep]
-    two_dof = "wheel_displacement" in result.states
-    lower = (result.states["wheel_displacement"][keep] if two_dof
-             else result.input_displacement[keep])
+    spec = get_model(result.model)
+    body = result.states[spec.state_names[spec.response_index]][keep]
+    lower = (result.input_displacement[keep] if spec.base_excited
+             else result.states[spec.state_names[spec.lower_displacement_index]][keep])
     travel = body - lower
     tyre_rms = load_coefficient = None
-    if two_dof:
-        p = result.parameters
-        tyre = (p["tyre_stiffness"] * (result.input_displacement[keep]
-                                       - result.states["wheel_displacement"][keep])
-                + p["tyre_damping"] * (result.input_velocity[keep]
-                                       - result.states["wheel_velocity"][keep]))
-        tyre_rms = rms(tyre, t)
-        load_coefficient = tyre_rms / ((p["mass"] + p["unsprung_mass"]) * STANDARD_GRAVITY)
+    if spec.tyre_load is not None:
+        tyre, supported_mass = spec.tyre_load(result.states, result.input_displacement,
+                                              result.input_velocity, result.parameters)
+        tyre_rms = rms(tyre[keep], t)
+        load_coefficient = tyre_rms / (supported_mass * STANDARD_GRAVITY)
     switches = np.asarray(result.switch_times, dtype=float)
     count = int(np.count_nonzero((switches >= t[0]) & (switches <= t[-1])))
     span = float(t[-1] - t[0])

@@ -19,7 +19,8 @@ from airsusp.models import layout as L
 from airsusp.models.suspension import suspension_element
 
 __all__ = ["STATE_NAMES", "STATE_UNITS", "quarter2_body_mode_stiffness",
-           "quarter2_linear_response", "quarter2_rhs", "quarter2_spring_deflection"]
+           "quarter2_linear_response", "quarter2_rhs", "quarter2_spring_deflection",
+           "quarter2_tyre_load"]
 
 STATE_NAMES = ("body_displacement", "body_velocity", "wheel_displacement", "wheel_velocity",
                "spring_pressure", "reservoir_pressure")
@@ -101,3 +102,29 @@ def quarter2_body_mode_stiffness(params, suspension_stiffness):
     """Stiffness the body mode sees [N/m]: the suspension in series with the tyre."""
     series = params.tyre_stiffness
     return suspension_stiffness * series / (suspension_stiffness + series)
+
+
+def quarter2_tyre_load(states, input_displacement, input_velocity, parameters):
+    """Dynamic tyre force at each sample and the mass the tyre carries.
+
+    ``F_tyre = k_t (z_r - z_u) + c_t (z_r' - z_u')`` (docs/model.md section 9).
+
+    Parameters
+    ----------
+    states : dict of str to ndarray
+        A run's states by name (``wheel_displacement`` [m], ``wheel_velocity`` [m/s]).
+    input_displacement, input_velocity : ndarray
+        Road under the tyre z_r [m], z_r' [m/s].
+    parameters : dict
+        The run's parameters (``tyre_stiffness`` [N/m], ``tyre_damping``
+        [N s/m], ``mass`` [kg], ``unsprung_mass`` [kg]).
+
+    Returns
+    -------
+    (ndarray, float)
+        F_tyre [N] and the static supported mass M + m_u [kg].
+    """
+    p = parameters
+    tyre = (p["tyre_stiffness"] * (input_displacement - states["wheel_displacement"])
+            + p["tyre_damping"] * (input_velocity - states["wheel_velocity"]))
+    return tyre, p["mass"] + p["unsprung_mass"]

@@ -93,6 +93,9 @@ class ModelSpec:
     body_mode_stiffness : callable
         ``body_mode_stiffness(params, suspension_stiffness [N/m]) -> [N/m]``:
         the stiffness the body mode sees, for its natural frequency.
+    tyre_load : callable or None
+        ``tyre_load(states, input_displacement, input_velocity, parameters)
+        -> (F_tyre [N], supported mass [kg])`` of a run; None without a tyre.
     """
 
     name: str
@@ -113,6 +116,7 @@ class ModelSpec:
     road_tracks: int = 1
     linear_response: Callable | None = field(default=None, compare=False)
     body_mode_stiffness: Callable | None = field(default=None, compare=False)
+    tyre_load: Callable | None = field(default=None, compare=False)
 
     @property
     def state_count(self) -> int:
@@ -155,7 +159,8 @@ MODELS: dict[str, ModelSpec] = {
         lower_displacement_index=2, lower_velocity_index=3,
         spring_deflection=quarter2.quarter2_spring_deflection,
         linear_response=quarter2.quarter2_linear_response,
-        body_mode_stiffness=quarter2.quarter2_body_mode_stiffness),
+        body_mode_stiffness=quarter2.quarter2_body_mode_stiffness,
+        tyre_load=quarter2.quarter2_tyre_load),
 }
 
 #: The default model of the frequency-domain commands: the paper's.
