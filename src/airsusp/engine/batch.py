@@ -187,13 +187,9 @@ def _error_scale(case: Case) -> np.ndarray:
     swing = min(p.pressure, p.polytropic_index * p.pressure * abs(slope) * stroke / volume)
     swing = max(swing, 1e-6 * p.pressure)
     scales = []
-    for name in case.model.state_names:
-        if name.endswith("pressure"):
-            scales.append(swing)
-        elif name.endswith("velocity"):
-            scales.append(speed)
-        else:
-            scales.append(stroke)
+    by_unit = {"Pa": swing, "m/s": speed}  # a pressure, a velocity; else a displacement
+    for unit in case.model.state_units:
+        scales.append(by_unit.get(unit, stroke))
     if case.valve_lag > 0.0:
         scales.append(case.valve_diameter_scale)
     return np.array(scales)
