@@ -42,6 +42,8 @@ import numpy as np
 from airsusp.analysis.dissipation import throttling_power
 from airsusp.analysis.sample_outputs import sample_outputs
 from airsusp.errors import ParameterError
+from airsusp.models import get_model
+from airsusp.models.registry import DEFAULT_ROAD_MODEL
 from airsusp.params import Parameters
 
 __all__ = [
@@ -518,20 +520,17 @@ def comfort_metrics(result, start: float = 0.0, curve: str = "Wk",
     weighted = weighted_acceleration(acceleration, rate, curve)
     keep = time >= t0 - 1e-9 / rate
     t = time[keep]
-    body = result.states["body_displacement"][keep]
-    two_dof = "wheel_displacement" in result.states
-    lower = (result.states["wheel_displacement"][keep] if two_dof
-             else result.input_displacement[keep])
+    spec = get_model(result.model)
+    body = result.states[spec.state_names[spec.response_index]][keep]
+    lower = (result.input_displacement[keep] if spec.base_excited
+             else result.states[spec.state_names[spec.lower_displacement_index]][keep])
     travel = body - lower
     tyre_rms = load_coefficient = None
-    if two_dof:
-        p = result.parameters
-        tyre = (p["tyre_stiffness"] * (result.input_displacement[keep]
-                                       - result.states["wheel_displacement"][keep])
-                + p["tyre_damping"] * (result.input_velocity[keep]
-                                       - result.states["wheel_velocity"][keep]))
-        tyre_rms = rms(tyre, t)
-        load_coefficient = tyre_rms / ((p["mass"] + p["unsprung_mass"]) * STANDARD_GRAVITY)
+    if spec.tyre_load is not None:
+        tyre, supported_mass = spec.tyre_load(result.states, result.input_displacement,
+                                              result.input_velocity, result.parameters)
+        tyre_rms = rms(tyre[keep], t)
+        load_coefficient = tyre_rms / (supported_mass * STANDARD_GRAVITY)
     switches = np.asarray(result.switch_times, dtype=float)
     count = int(np.count_nonzero((switches >= t[0]) & (switches <= t[-1])))
     span = float(t[-1] - t[0])
@@ -610,17 +609,17 @@ def switching_law_groups() -> list[tuple[str, ...]]:
     return [tuple(names) for names in groups.values()]
 
 
-def law_plan(model: str = "quarter2", laws: list[str] | None = None,
+def law_plan(model: str = DEFAULT_ROAD_MODEL, laws: list[str] | None = None,
              valve_diameters=DEFAULT_VALVES) -> list[tuple[str, str, float | None]]:
     """The runs of a controller comparison: (label, valve law, fixed diameter [m] or None).
 
     Parameters
     ----------
     model : str
-        ``quarter2`` or ``quarter1``.
+        Model name, one of :data:`~airsusp.models.MODELS`.
     laws : list of str, optional
         Switching laws to run (default: all, aliases run once: ``direct/skyhook``;
-        with ``quarter1`` groundhook is left out, since a base-excited body has
+        with a base-excited model groundhook is left out, since a base-excited body has
         no wheel to hook to the ground: its factor ``-z0'`` is the prescribed
         base velocity, identically zero on a flat stretch).
     valve_diameters : sequence of float
@@ -635,7 +634,7 @@ def law_plan(model: str = "quarter2", laws: list[str] | None = None,
     from airsusp.control import get_controller
 
     groups = switching_law_groups()
-    if laws is None and model == "quarter1":
+    if laws is None and get_model(model).base_excited:
         groups = [g for g in groups if "groundhook" not in g]
     if laws is not None:
         chosen = [get_controller(name).name for name in laws]
@@ -657,7 +656,7 @@ def law_plan(model: str = "quarter2", laws: list[str] | None = None,
 
 
 def compare_controllers(params: Parameters, excitation, duration: float,
-                        model: str = "quarter2", laws: list[str] | None = None,
+                        model: str = DEFAULT_ROAD_MODEL, laws: list[str] | None = None,
                         valve_diameters=DEFAULT_VALVES, start: float = 0.0,
                         sample_rate: float = 1000.0, rtol: float = 1e-6,
                         progress=None, engine: str = "batch",
@@ -677,7 +676,7 @@ def compare_controllers(params: Parameters, excitation, duration: float,
     duration : float
         Simulated time [s].
     model : str
-        ``quarter2`` (default) or ``quarter1``.
+        Model name, one of :data:`~airsusp.models.MODELS` (default the 2-DOF quarter car on a road).
     laws : list of str, optional
         Switching laws to run (:func:`law_plan`).
     valve_diameters : sequence of float
