@@ -2,8 +2,10 @@
 
 Reference values: regression values only, fingerprints (SHA-256 of the raw
 float64 bytes) recorded with the code before the models declared their own
-knowledge (commit 346099b, the engines dispatching on the model codes by
-name). Any change of a single bit in a steady state (H, period multiple,
+knowledge (the engines dispatching on the model codes by name: commit
+346099b for the steady states and the linear model, c6c6153 for the time
+histories, after the time-domain engine's last change). Any change of a
+single bit in a steady state (H, period multiple,
 final state, evaluation count) or a time history fails this test.
 """
 
@@ -101,21 +103,21 @@ REFERENCE = {
     'steady q2 direct 1.2': 'b7f518e99dbe3441',
     'steady q2 groundhook 2.5': 'ae2de8781eb093fc',
     'steady q2 direct lag 1.4': '3e915a4a3a4d2553',
-    'time q2 road fixed': 'a648a02721602ed2',
-    'samples q2 road fixed': '6f6f826941e45e1d',
-    'comfort q2 road fixed': '2ba7fb20e74e924b',
-    'time q2 road direct lag': 'eb5b1ab16a4638c8',
-    'samples q2 road direct lag': 'ff64284f19eb6f8b',
-    'comfort q2 road direct lag': '50bb666dec734498',
-    'time q2 road groundhook': '933f9a6bfcdff12f',
-    'samples q2 road groundhook': 'a54fb8489fbfd406',
-    'comfort q2 road groundhook': 'd71213aef2ae10fd',
-    'time q1 sine direct': 'dd2cb6d03fb75f31',
-    'samples q1 sine direct': '3b821803d27978d5',
-    'comfort q1 sine direct': 'dca6fabfa572085e',
-    'time q1 multisine add': 'cc4dba0294c7c752',
-    'samples q1 multisine add': '629a0cef8e835c20',
-    'comfort q1 multisine add': 'f61d03835d5fe4a8',
+    'time q2 road fixed': 'ecf984ae33e5458a',
+    'samples q2 road fixed': 'a8043adebae800b5',
+    'comfort q2 road fixed': '9d11a071f2843a12',
+    'time q2 road direct lag': '096e989e9ec26db4',
+    'samples q2 road direct lag': 'feb2278718043f8f',
+    'comfort q2 road direct lag': 'd3d8b009c98c765f',
+    'time q2 road groundhook': 'ce24b128219e2d96',
+    'samples q2 road groundhook': 'f0290f5699ceb6fd',
+    'comfort q2 road groundhook': 'c8336e692b96cbd2',
+    'time q1 sine direct': 'd3d2a9f8841a384a',
+    'samples q1 sine direct': '694345e0b34f941e',
+    'comfort q1 sine direct': '8154a34cdf77b16d',
+    'time q1 multisine add': 'c1d34f57546098dd',
+    'samples q1 multisine add': '557852297b21b1b8',
+    'comfort q1 multisine add': '673340b30695fcb1',
     'linear quarter1 None': 'bdf0b91811ea8057',
     'linear quarter1 describing': 'a7fed18d9beb1a65',
     'linear quarter1 0.0': 'c91cea2f9e7e2b44',
