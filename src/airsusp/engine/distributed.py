@@ -8,12 +8,13 @@ it: a distributed sweep equals the in-process one bit for bit.
 
 * **Chunk size** from a measured per-run cost: one small pilot chunk per
   worker first (a strided sample of the runs), then chunks of
-  ``max(target_seconds, 2 workers t_write) / cost`` runs (``t_write`` the
-  measured time the client takes to store one chunk, so that the writes
-  keep up with many workers), capped so that every worker gets at least
-  two chunks. Chunks take runs strided over the study (run ``j`` of
-  ``C`` chunks holds runs ``j, j + C, ...``) so that costly corners of a
-  grid spread over the workers.
+  at most ``max(target_seconds, 2 workers t_write) / cost`` runs
+  (``t_write`` the measured time the client takes to store one chunk, so
+  that the writes keep up with many workers), in a guided schedule: each
+  chunk takes ``left / (2 workers)`` runs within that cap and at least
+  half a second's worth, so long chunks go first and short ones last and
+  the workers finish together. Chunks sample the runs of a fixed shuffle,
+  so that the costly corners of a grid spread over them.
 * **Warm workers**: a worker plugin compiles (or loads from the kernel
   cache) the batch engine when a worker starts, before its first chunk:
   once per worker, not once per chunk; a worker that restarts does it again.
@@ -450,14 +451,14 @@ class DaskRunner:
             # must be long enough that the writes keep up (docs/scaling.md).
             write = float(np.median(self._write_seconds)) if self._write_seconds else 0.0
             size = int(max(self.target_seconds, 2.0 * workers * write) / per_run)
+            smallest = max(1, math.ceil(_SHORTEST_CHUNK / per_run))
+            parts = _guided_chunks(remaining, max(1, size), smallest, workers)
         else:
-            size = self.chunk_size
-        if remaining.size:
-            size = max(1, min(size, math.ceil(remaining.size / (2 * workers))))
-            chunk_count = math.ceil(remaining.size / size)
+            step = math.ceil(remaining.size / self.chunk_size) if remaining.size else 1
+            parts = [remaining[j::step] for j in range(step)] if remaining.size else []
+        if parts:
             # A fresh iterator: an exhausted as_completed may miss futures added later.
-            for future in as_completed([submit(remaining[j::chunk_count])
-                                        for j in range(chunk_count)], loop=client.loop):
+            for future in as_completed([submit(part) for part in parts], loop=client.loop):
                 collect(future)
 
     def _collect(self, future: Any, indices: np.ndarray, gathered: _Gathered, store: Any,
@@ -473,6 +474,32 @@ class DaskRunner:
         self.chunks.append(ChunkStats(worker, int(indices.size), float(elapsed)))
         if progress is not None:
             progress(int(indices.size))
+
+
+#: Shortest chunk the guided schedule makes, in seconds of one worker [s].
+_SHORTEST_CHUNK = 0.5
+
+
+def _guided_chunks(indices: np.ndarray, size: int, smallest: int, workers: int
+                   ) -> list[np.ndarray]:
+    """Chunks of decreasing size over a fixed shuffle of the runs (guided schedule).
+
+    Each chunk takes ``left / (2 workers)`` runs, at most ``size`` and at
+    least ``smallest``: long chunks first, short ones at the end, so that the
+    workers finish together although the runs' costs differ by orders of
+    magnitude. The shuffle (a fixed seed) makes every chunk a sample of the
+    whole study: the costly corners of a grid (switching laws at low
+    frequency) spread over the chunks. Results do not depend on it.
+    """
+    order = np.random.default_rng(0).permutation(indices)
+    parts = []
+    start = 0
+    while start < order.size:
+        left = order.size - start
+        take = min(left, max(smallest, min(size, math.ceil(left / (2 * workers)))))
+        parts.append(np.sort(order[start:start + take]))
+        start += take
+    return parts
 
 
 class _Gathered:
