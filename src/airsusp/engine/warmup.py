@@ -65,9 +65,15 @@ def compile_part(name: str) -> None:
 def _marker() -> Path:
     import numba
 
+    from airsusp._numba_cache import cache_directory
+
     # numba's cache entries are per Python and numba version: so is the marker.
     version = f"py{sys.version_info[0]}{sys.version_info[1]}-numba{numba.__version__}"
-    return Path(numba.config.CACHE_DIR) / f"{_MARKER}-{version}"
+    # numba re-reads its configuration from the environment when that changes
+    # (a dask worker's nanny sets variables): CACHE_DIR may then be empty,
+    # and the marker must not land in the working directory.
+    folder = numba.config.CACHE_DIR or str(cache_directory())
+    return Path(folder) / f"{_MARKER}-{version}"
 
 
 def warm_up() -> bool:
