@@ -70,3 +70,28 @@ def test_road_delay_excites_pitch_and_seat_point_differs_from_cg():
     assert len(seat.axle_rms_suspension_travel) == 2
     assert seat.rms_suspension_travel == max(seat.axle_rms_suspension_travel)
     assert seat.dynamic_load_coefficient == max(seat.axle_dynamic_load_coefficient)
+
+
+def test_compare_controllers_delays_the_rear_track_by_wheelbase_over_speed():
+    from airsusp.analysis.comfort import _input_tracks, compare_controllers
+    from airsusp.errors import ParameterError
+
+    params = load_preset("halfcar-passenger-car")
+    assert _input_tracks(params, "halfcar", None, 20.0) == ((params.wheelbase / 20.0, 1.0),)
+    assert _input_tracks(params, "halfcar", None, None) == ()  # a rig: tracks in phase
+    with pytest.raises(ParameterError, match="speed"):
+        _input_tracks(params, "halfcar", None, -1.0)
+    with pytest.raises(ParameterError, match="tracks"):
+        _input_tracks(params, "halfcar", ((0.1, 1.0),), 20.0)
+    road = airsusp.parse_road("iso8608:C", 20.0, 2.0, seed=2)
+    on_road, = compare_controllers(params, road, 1.0, model="halfcar", laws=[],
+                                   valve_diameters=[0.003], sample_rate=500.0, speed=20.0)
+    delayed, = compare_controllers(params, road, 1.0, model="halfcar", laws=[],
+                                   valve_diameters=[0.003], sample_rate=500.0,
+                                   tracks=((params.wheelbase / 20.0, 1.0),))
+    rig, = compare_controllers(params, road, 1.0, model="halfcar", laws=[],
+                               valve_diameters=[0.003], sample_rate=500.0)
+    assert on_road.metrics == delayed.metrics
+    # A road meets the rear wheel later than the front: other pitch, other seat a_w.
+    assert on_road.metrics.weighted_rms_acceleration != pytest.approx(
+        rig.metrics.weighted_rms_acceleration, rel=0.05)

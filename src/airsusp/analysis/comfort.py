@@ -789,13 +789,27 @@ def law_plan(model: str = DEFAULT_ROAD_MODEL, laws: list[str] | None = None,
     return plan
 
 
+def _input_tracks(params, model: str, tracks, speed) -> tuple[tuple[float, float], ...]:
+    """(delay [s], gain [-]) of the tracks after the first: given, from the speed, or a rig's."""
+    from airsusp.engine.cases import axle_tracks
+    from airsusp.models.registry import get_model
+
+    if speed is None:
+        return () if tracks is None else tuple(tracks)
+    if tracks is not None:
+        raise ParameterError("tracks", tracks, "not given together with speed (the speed "
+                                               "sets the road tracks)")
+    return axle_tracks(get_model(model).input_offsets(params), "road", speed)
+
+
 def compare_controllers(params: Parameters, excitation, duration: float,
                         model: str = DEFAULT_ROAD_MODEL, laws: list[str] | None = None,
                         valve_diameters=DEFAULT_VALVES, start: float = 0.0,
                         sample_rate: float = 1000.0, rtol: float = 1e-6,
                         progress=None, engine: str = "batch",
                         travel_limit: float | None = None,
-                        tracks: tuple[tuple[float, float], ...] = ()) -> list[ComparisonRun]:
+                        tracks: tuple[tuple[float, float], ...] | None = None,
+                        speed: float | None = None) -> list[ComparisonRun]:
     """Run every valve law and a set of passive fixed valves on the same input.
 
     All runs go to :func:`airsusp.engine.timedomain.simulate_many` at once
@@ -828,11 +842,16 @@ def compare_controllers(params: Parameters, excitation, duration: float,
         Time-domain engine, ``batch`` or ``reference``.
     travel_limit : float, optional
         Suspension-travel limit for the exceedance figures [m].
-    tracks : tuple of (float, float)
+    tracks : tuple of (float, float), optional
         (delay [s], gain [-]) of a multi-track model's other input tracks
-        (:attr:`airsusp.engine.cases.Case.tracks`; a half car on a road:
-        ``axle_tracks(spec.input_offsets(params), "road", speed)``); empty:
-        they repeat the first.
+        (:attr:`airsusp.engine.cases.Case.tracks`, e.g.
+        :func:`airsusp.engine.cases.axle_tracks`). Default: from ``speed``
+        when it is given, else every track repeats the first (a rig).
+    speed : float, optional
+        Forward speed v [m/s], > 0, of a road input: a multi-track model's
+        track k is then the first delayed by its offset / v (a half car's
+        rear axle meets the road wheelbase / v later), as in ``airsusp
+        compare`` and the road studies. Not allowed together with ``tracks``.
 
     Returns
     -------
@@ -844,6 +863,7 @@ def compare_controllers(params: Parameters, excitation, duration: float,
     from airsusp.errors import ChatteringError
 
     plan = law_plan(model, laws, valve_diameters)
+    tracks = _input_tracks(params, model, tracks, speed)
     cases = [Case(params if d is None else params.replace(valve_diameter=d), excitation,
                   controller, model, tracks=tracks) for _, controller, d in plan]
     runs = []
