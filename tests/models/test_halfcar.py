@@ -141,3 +141,40 @@ def test_engines_agree_on_every_declared_response():
                             for engine in ("batch", "reference"))
         np.testing.assert_allclose(batch.transmissibility, reference.transmissibility,
                                    rtol=2e-4, err_msg=output)
+
+
+def test_interconnect_power_is_the_throttling_of_the_flow_that_moves_the_air():
+    # Valves closed: each spring exchanges air only through the interconnect,
+    # so the front spring's air mass changes by the time integral of the
+    # interconnect flow the model declares (sign: into the front spring), and
+    # the road metrics' orifice power is that flow's throttling power [9.5].
+    from scipy.integrate import cumulative_trapezoid
+
+    from airsusp.analysis.comfort import comfort_metrics
+    from airsusp.analysis.dissipation import throttling_power
+    from airsusp.models.halfcar import _interconnect_flows, halfcar_pack
+
+    car = HalfCarParameters().replace(interconnect_diameter=0.004, **{
+        "front.valve_diameter": 0.0, "rear.valve_diameter": 0.0})
+    tracks = axle_tracks(HALFCAR.input_offsets(car), "pitch")
+    result = simulate(car, Sine(1.7, 0.02), 1.2, "fixed", "halfcar", sample_rate=4000.0,
+                      rtol=1e-11, tracks=tracks)
+    spring_f = _total_air_masses(result, car)[0]
+    front = np.ascontiguousarray(result.states["front_spring_pressure"])
+    rear = np.ascontiguousarray(result.states["rear_spring_pressure"])
+    flows = np.empty(front.size)
+    _interconnect_flows(front, rear, halfcar_pack(car)[0], flows)
+    moved = cumulative_trapezoid(flows, result.time, initial=0.0)
+    swing = np.ptp(spring_f)
+    assert swing > 1e-5 * spring_f[0]
+    np.testing.assert_allclose(spring_f - spring_f[0], moved, atol=2e-3 * swing)
+    power = HALFCAR.conduit_power(result.states, car)
+    np.testing.assert_allclose(power, throttling_power(flows, front, rear, car.front.gas_constant,
+                                                       car.front.temperature), rtol=1e-12)
+    metrics = comfort_metrics(result, start=0.2)
+    keep = result.time >= 0.2
+    expected = np.trapezoid(power[keep], result.time[keep]) / np.ptp(result.time[keep])
+    assert metrics.mean_orifice_power == pytest.approx(expected, rel=1e-12)
+    assert metrics.mean_orifice_power > 0.0
+    none = HALFCAR.conduit_power(result.states, car.replace(interconnect_diameter=0.0))
+    assert not np.any(none)

@@ -527,7 +527,7 @@ def comfort_metrics(result, start: float = 0.0, curve: str = "Wk",
         ``seat_response`` (the seat point's vertical acceleration), We of its
         ``rotation_response``, travel, tyre load, DLC and exceedance per
         axle with the worst axle's as the headline, the valves' orifice
-        power summed.
+        power summed (with the model's other orifices, ``ModelSpec.conduit_power``).
     """
     spec = get_model(result.model)
     time = np.asarray(result.time, dtype=float)
@@ -594,7 +594,7 @@ class AxleComfortMetrics(ComfortMetrics):
     at the model's seat point (``ModelSpec.seat_response``, a half car's
     ``seat_position``), and of the travel, tyre load, DLC and exceedance
     the worst axle's (largest value; the tyre load of the axle with the
-    largest DLC); the orifice power summed over the valves.
+    largest DLC); the orifice power summed over the valves and the interconnect.
 
     Attributes
     ----------
@@ -665,6 +665,8 @@ def _axle_metrics(result, spec, time: np.ndarray, rate: float, t0: float, curve:
                                   result.states[spec.state_names[pressure]][keep],
                                   result.states[spec.state_names[pressure + 1]][keep],
                                   axle.gas_constant, axle.temperature)
+    if spec.conduit_power is not None:
+        power += spec.conduit_power(result.states, run_parameters(result))[keep]
     switches = np.asarray(result.switch_times, dtype=float)
     count = int(np.count_nonzero((switches >= t[0]) & (switches <= t[-1])))
     worst_tyre = int(np.argmax(dlc)) if dlc else None

@@ -49,7 +49,8 @@ from airsusp.physics.geometry import interpolate_geometry
 from airsusp.physics.orifice import orifice_mass_flow
 
 __all__ = ["PACKED_SIZE", "RESPONSES", "STATE_NAMES", "STATE_UNITS", "halfcar_channels",
-           "halfcar_invariants", "halfcar_lower_velocity", "halfcar_pack", "halfcar_response",
+           "halfcar_conduit_power", "halfcar_invariants", "halfcar_lower_velocity",
+           "halfcar_pack", "halfcar_response",
            "halfcar_rhs", "halfcar_spring_deflection", "halfcar_supported_masses"]
 
 STATE_NAMES = ("front_body_displacement", "front_body_velocity", "rear_body_displacement",
@@ -148,6 +149,50 @@ def halfcar_supported_masses(params) -> tuple[float, float]:
     a, b = params.front_distance, params.rear_distance
     return (params.mass * b / (a + b) + params.front.unsprung_mass,
             params.mass * a / (a + b) + params.rear.unsprung_mass)
+
+
+@njit(cache=True)
+def _interconnect_flows(front, rear, packed, out):
+    """Interconnect mass flow into the front spring at each sample [kg/s] (into ``out``)."""
+    for i in range(front.size):
+        out[i] = orifice_mass_flow(front[i], rear[i], packed[INTERCONNECT_DIAMETER],
+                                   packed[INTERCONNECT_CD], packed[L.GAS_CONSTANT],
+                                   packed[L.TEMPERATURE], packed[INTERCONNECT_EPS])
+
+
+def halfcar_conduit_power(states, params) -> np.ndarray:
+    """Power the front-rear interconnect orifice dissipates at each sample [W].
+
+    ``|m_dot_i| R T_e ln(P_u / P_d)`` (docs/model.md section 9's throttling
+    power, :func:`airsusp.analysis.dissipation.throttling_power`) of the
+    interconnect flow between the two springs, the orifice law of the
+    model's right-hand side (docs/model.md section 12); zero without an
+    interconnect (``interconnect_diameter`` 0). Its ``ModelSpec.conduit_power``.
+
+    Parameters
+    ----------
+    states : mapping of str to ndarray
+        Sampled states by name (``front_spring_pressure``,
+        ``rear_spring_pressure`` [Pa]).
+    params : HalfCarParameters
+        The run's set.
+
+    Returns
+    -------
+    ndarray
+        Dissipated power [W], >= 0, one per sample.
+    """
+    from airsusp.analysis.dissipation import throttling_power
+
+    front = np.ascontiguousarray(states["front_spring_pressure"], dtype=float)
+    rear = np.ascontiguousarray(states["rear_spring_pressure"], dtype=float)
+    if params.interconnect_diameter == 0.0:
+        return np.zeros(front.size)
+    packed = halfcar_pack(params)[0]
+    flows = np.empty(front.size)
+    _interconnect_flows(front, rear, packed, flows)
+    return throttling_power(flows, front, rear, params.front.gas_constant,
+                            params.front.temperature)
 
 
 def halfcar_channels(params) -> tuple:

@@ -157,6 +157,19 @@ class ModelSpec:
         conductance [kg/(s Pa)], None for their small-signal slopes), read
         by :mod:`airsusp.analysis.modal` (``airsusp linear``: modes, H of any
         output, comfort); None: not declared.
+    seat_response, rotation_response : str or None
+        Names of the responses a road run's comfort figures weight: the
+        seat point's vertical acceleration (Wk) and the body's angular
+        acceleration (We).
+    channel_responses : tuple of (str, str or None)
+        Per valve channel: its travel response and its tyre-load response.
+    supported_masses : callable or None
+        ``supported_masses(params) -> tuple of float``: static mass on each
+        tyre [kg], for the dynamic load coefficient.
+    conduit_power : callable or None
+        ``conduit_power(states, params) -> ndarray``: power [W] dissipated by
+        the model's orifices that are not valve channels (a half car's
+        interconnect), added to the valves' in the road metrics; None: none.
     """
 
     name: str
@@ -195,6 +208,7 @@ class ModelSpec:
     rotation_response: str | None = None
     channel_responses: tuple[tuple[str, str | None], ...] = ()
     supported_masses: Callable | None = field(default=None, compare=False)
+    conduit_power: Callable | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         if not self.channels:
@@ -290,7 +304,8 @@ MODELS["halfcar"] = ModelSpec(
     linear_system=halfcar_linear.halfcar_linear_system,
     seat_response="seat_acceleration", rotation_response="pitch_acceleration",
     channel_responses=(("front_travel", "front_tyre_load"), ("rear_travel", "rear_tyre_load")),
-    supported_masses=halfcar.halfcar_supported_masses)
+    supported_masses=halfcar.halfcar_supported_masses,
+    conduit_power=halfcar.halfcar_conduit_power)
 
 #: The default model of the frequency-domain commands: the paper's.
 DEFAULT_MODEL = "quarter1"
