@@ -44,6 +44,7 @@ References
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -51,9 +52,9 @@ import numpy as np
 from airsusp.analysis.periodic_system import MapEvaluation, PeriodicSystem
 from airsusp.errors import ParameterError, PhysicalRangeError
 
-__all__ = ["DEFAULT_FD_STEP", "FloquetResult", "Monodromy", "PeriodicOrbit", "central_rows",
-           "conserved_gradients", "floquet", "match_distance", "monodromy", "periodic_orbit",
-           "reduce_monodromy", "shoot"]
+__all__ = ["DEFAULT_FD_STEP", "SCREEN_TOLERANCE", "FloquetResult", "Monodromy", "PeriodicOrbit",
+           "central_rows", "conserved_gradients", "floquet", "match_distance", "monodromy",
+           "periodic_orbit", "reduce_monodromy", "shoot"]
 
 #: Relative finite-difference step of the monodromy (of each state's scale) [-];
 #: the second step is four times it.
@@ -62,6 +63,12 @@ DEFAULT_FD_STEP = 2e-5
 STEP_RATIO = 4.0
 #: A multiple is shot for when its lag distance is below this times the median [-].
 CANDIDATE_RATIO = 0.3
+#: Scaled residual at which a screening shot (on the cheaper settling system) counts
+#: as converged and is refined [-].
+SCREEN_TOLERANCE = 1e-6
+#: A screening solution whose estimated spectral radius exceeds 1 by this is
+#: unstable without refinement [-].
+SCREEN_MARGIN = 0.05
 #: A stability verdict whose margin is within this many times the accuracy is undecided [-].
 UNDECIDED_FACTOR = 10.0
 
@@ -142,7 +149,8 @@ class PeriodicOrbit:
     switches_per_period : float
         Valve switches per input period on the orbit [-].
     floquet : FloquetResult or None
-        Multipliers at the converged orbit.
+        Multipliers at the converged orbit (shot with ``multipliers=False``:
+        an estimate from the last Newton Jacobian, ``accuracy`` NaN).
     run_periods : int
         Input periods integrated in all (runs x periods), for cost accounting [-].
     boundaries : ndarray
@@ -322,6 +330,20 @@ def central_rows(x: np.ndarray, scales: np.ndarray, steps: tuple[float, ...]) ->
     return rows
 
 
+def _forward_rows(x: np.ndarray, scales: np.ndarray, h: float) -> np.ndarray:
+    """The state and its forward-difference perturbations ``x + h s_j e_j``, one row each."""
+    rows = np.repeat(x[None, :], 1 + x.size, axis=0)
+    rows[1:] += np.diag(h * scales)
+    return rows
+
+
+def _jacobian(ends: np.ndarray, n: int, deltas: np.ndarray, differences: str) -> np.ndarray:
+    """dF/dx from the map at the rows of :func:`central_rows` or :func:`_forward_rows`."""
+    if differences == "central":
+        return _central_columns(ends, 1, n, deltas)
+    return ((ends[1:n + 1] - ends[0]) / deltas[:, None]).T
+
+
 def _central_columns(ends: np.ndarray, offset: int, n: int, deltas: np.ndarray) -> np.ndarray:
     plus = ends[offset:offset + 2 * n:2]
     minus = ends[offset + 1:offset + 2 * n:2]
@@ -438,7 +460,7 @@ def _smallest_multiple(boundaries: np.ndarray, periods: int, scales: np.ndarray,
 def shoot(system: PeriodicSystem, start: np.ndarray, periods: int = 1,
           value: float | None = None, tolerance: float = 1e-8, max_iterations: int = 15,
           fd_step: float = DEFAULT_FD_STEP, multipliers: bool = True,
-          max_stalls: int = 3) -> PeriodicOrbit:
+          max_stalls: int = 3, differences: str = "central") -> PeriodicOrbit:
     """A period-k orbit by Newton's method on F^k(x) - x = 0, from a start state.
 
     The conserved quantities are appended as equations (the map leaves them
@@ -466,14 +488,21 @@ def shoot(system: PeriodicSystem, start: np.ndarray, periods: int = 1,
     fd_step : float
         Relative finite-difference step of the Jacobian [-].
     multipliers : bool
-        Compute the Floquet multipliers of a converged orbit.
+        Compute the Floquet multipliers of a converged orbit (``4 n + 1``
+        runs); False: estimate them from the last Newton Jacobian.
     max_stalls : int
         Slow iterations tolerated in a row [-].
+    differences : str
+        ``central`` (``2 n + 1`` runs per iteration) or ``forward`` (``n + 1``:
+        half the cost, a Jacobian accurate to O(h), enough for Newton's method
+        to converge to a screening tolerance).
 
     Returns
     -------
     PeriodicOrbit
     """
+    if differences not in ("central", "forward"):
+        raise ParameterError("differences", differences, "central or forward")
     value = _value(system, value)
     periods = int(periods)
     x = np.asarray(start, dtype=float).copy()
@@ -487,7 +516,8 @@ def shoot(system: PeriodicSystem, start: np.ndarray, periods: int = 1,
     base: MapEvaluation | None = None
     while iterations < max_iterations:
         iterations += 1
-        rows = central_rows(x, scales, (fd_step,))
+        rows = (central_rows(x, scales, (fd_step,)) if differences == "central"
+                else _forward_rows(x, scales, fd_step))
         evaluation = system.evaluate(rows, np.full(len(rows), value), periods)
         run_periods += len(rows) * periods
         if evaluation.failed[0]:
@@ -501,7 +531,7 @@ def shoot(system: PeriodicSystem, start: np.ndarray, periods: int = 1,
             break
         if evaluation.failed.any():
             break
-        jacobian = _central_columns(evaluation.end, 1, n, fd_step * scales)
+        jacobian = _jacobian(evaluation.end, n, fd_step * scales, differences)
         scaled = jacobian * scales[None, :] / scales[:, None] - np.eye(n)
         matrix = np.vstack([scaled, gradients]) if gradients.size else scaled
         step = np.linalg.lstsq(matrix, -residual, rcond=None)[0] * scales
@@ -527,8 +557,24 @@ def shoot(system: PeriodicSystem, start: np.ndarray, periods: int = 1,
             result = monodromy(system, x, periods, value, fd_step)
             run_periods += (4 * n + 1) * periods
             floquet_result = _floquet_result(system, x, value, periods, scales, result)
+        elif not evaluation.failed.any():
+            # An estimate from the last Newton Jacobian (its accuracy unknown: NaN).
+            floquet_result = _estimate(system, x, value, periods, scales, evaluation,
+                                       fd_step, differences)
     return PeriodicOrbit(x, value, periods, multiple, converged, residual_norm, iterations,
                          response, switches, floquet_result, run_periods, boundaries)
+
+
+def _estimate(system: PeriodicSystem, x: np.ndarray, value: float, periods: int,
+              scales: np.ndarray, evaluation: MapEvaluation, fd_step: float,
+              differences: str) -> FloquetResult:
+    """Multipliers from a Newton iteration's finite-difference Jacobian (accuracy NaN)."""
+    jacobian = _jacobian(evaluation.end, x.size, fd_step * scales, differences)
+    gradients, _ = conserved_gradients(system, x, value, scales)
+    multipliers, trivial = reduce_monodromy(jacobian * scales[None, :] / scales[:, None],
+                                            gradients)
+    radius = float(np.max(np.abs(multipliers))) if multipliers.size else 0.0
+    return FloquetResult(multipliers, trivial, radius, float("nan"), jacobian, periods, value)
 
 
 def _damped_step(system: PeriodicSystem, x: np.ndarray, step: np.ndarray, value: float,
@@ -588,15 +634,19 @@ def periodic_orbit(system: PeriodicSystem, start: np.ndarray, max_multiple: int 
                    value: float | None = None, settle_periods: int | None = None,
                    candidates: int = 3, tolerance: float = 1e-8,
                    fd_step: float = DEFAULT_FD_STEP, rounds: int = 3,
-                   settle_system: PeriodicSystem | None = None) -> PeriodicOrbit | None:
+                   settle_system: PeriodicSystem | None = None,
+                   multiples: tuple[int, ...] | None = None) -> PeriodicOrbit | None:
     """The stable periodic orbit a run from ``start`` is heading to, or None.
 
     The run is integrated ``settle_periods`` further (default ``2 max_multiple
     + 8``); the multiples whose lag-k differences of the boundary states are
     smallest are shot for from its last boundary state (:func:`shoot`), in
     that order. A converged orbit is accepted when it is stable and the run
-    approaches it: from the last boundary state, four more k-periods bring it
-    closer (by at least half, or to within a hundred times the tolerance).
+    approaches it: integrated on from the last boundary state for as many
+    k-periods as its multipliers need to shrink a deviation fourfold (at
+    least 4, at most 96 input periods), the run comes closer by at least
+    half (by the square root of the predicted contraction when the check is
+    capped), or to within a hundred times the tolerance.
     Switching laws have coexisting stable orbits (two period-4 orbits of
     the direct law at 5.0675 Hz, H 0.17074 and 0.17125), and Newton from
     far away may land on one the run does not go to: then the run is
@@ -625,7 +675,13 @@ def periodic_orbit(system: PeriodicSystem, start: np.ndarray, max_multiple: int 
         Settle-and-shoot rounds at most [-].
     settle_system : PeriodicSystem, optional
         The same system integrated more cheaply (a looser tolerance) for the
-        settling and the approach check; default ``system`` [-].
+        settling, the approach check and a first, screening Newton solve
+        (forward differences, to the tolerance :data:`SCREEN_TOLERANCE`);
+        only a shot that converges there is refined on ``system``. Default
+        ``system`` (no screening) [-].
+    multiples : tuple of int, optional
+        Shoot for these multiples, in this order, instead of those whose
+        lag-k differences stand out [-].
 
     Returns
     -------
@@ -649,9 +705,10 @@ def periodic_orbit(system: PeriodicSystem, start: np.ndarray, max_multiple: int 
             return None
         boundaries = run.boundaries[0]
         here = boundaries[-1]
-        for k in _candidates(_lag_distances(boundaries, int(max_multiple), scales), candidates):
-            orbit = shoot(system, here, k, value, tolerance=tolerance, fd_step=fd_step,
-                          max_iterations=10, max_stalls=2)
+        chosen = (list(multiples) if multiples is not None else
+                  _candidates(_lag_distances(boundaries, int(max_multiple), scales), candidates))
+        for k in chosen:
+            orbit = _screened_shot(system, settle_system, here, k, value, tolerance, fd_step)
             spent += orbit.run_periods
             if not orbit.stable:
                 continue
@@ -659,17 +716,58 @@ def periodic_orbit(system: PeriodicSystem, start: np.ndarray, max_multiple: int 
             if key in tried:
                 continue
             tried.add(key)
-            check = coarse.evaluate(here[None, :], np.array([value]), 4 * k)
-            spent += 4 * k
+            length, expected = _approach_periods(k, orbit.floquet.spectral_radius)
+            check = coarse.evaluate(here[None, :], np.array([value]), length)
+            spent += length
             if check.failed[0]:
                 continue
             # The run's distance from the orbit (any of its k phases) before and after.
             phases = orbit.boundaries[:k] if orbit.boundaries.size else orbit.state[None, :]
             before = _distance_to(here, phases, scales)
             after = _distance_to(check.end[0], phases, scales)
-            if after <= 0.5 * before or after <= 100.0 * tolerance:
+            if after <= max(0.5, math.sqrt(expected)) * before or after <= 100.0 * tolerance:
                 return _with_cost(orbit, spent)
     return None
+
+
+def _screened_shot(system: PeriodicSystem, screen: PeriodicSystem | None, start: np.ndarray,
+                   k: int, value: float, tolerance: float, fd_step: float) -> PeriodicOrbit:
+    """Shoot for a k-orbit: first on the cheaper system, refined on ``system`` if it converged.
+
+    Most shots of an undecided response find nothing (no stable orbit of
+    that period near the run): the screening solve (looser integrator
+    tolerance, forward differences: about a quarter of the cost per
+    iteration) fails for them or finds an orbit clearly unstable (spectral
+    radius of its last Jacobian above ``1 + SCREEN_MARGIN``); only the
+    others are polished to ``tolerance`` with central differences, with
+    their multipliers.
+    """
+    if screen is None or screen is system:
+        return shoot(system, start, k, value, tolerance=tolerance, fd_step=fd_step,
+                     max_iterations=10, max_stalls=2)
+    first = shoot(screen, start, k, value, tolerance=max(tolerance, SCREEN_TOLERANCE),
+                  fd_step=fd_step, max_iterations=10, max_stalls=2, multipliers=False,
+                  differences="forward")
+    if not first.converged or (first.floquet is not None
+                               and first.floquet.spectral_radius > 1.0 + SCREEN_MARGIN):
+        return first  # no orbit, or one clearly unstable: nothing to refine
+    polished = shoot(system, first.state, k, value, tolerance=tolerance, fd_step=fd_step,
+                     max_iterations=6, max_stalls=2)
+    return _with_cost(polished, first.run_periods + polished.run_periods)
+
+
+def _approach_periods(k: int, radius: float) -> tuple[int, float]:
+    """Input periods of the approach check of a stable k-orbit, and the contraction expected.
+
+    Long enough for the linearised map to shrink a deviation four times
+    (``radius^(m/k) <= 1/4``: a slowly contracting orbit, ``|mu|`` 0.99 near a
+    Neimark-Sacker point, needs ~140 periods), at least 4 k and at most
+    ``max(4 k, 96)`` periods.
+    """
+    radius = min(max(float(radius), 1e-6), 1.0 - 1e-9)
+    maps = math.ceil(math.log(0.25) / math.log(radius))
+    length = int(k * min(max(maps, 4), max(4, 96 // k)))
+    return length, radius ** (length / k)
 
 
 def _distance_to(x: np.ndarray, points: np.ndarray, scales: np.ndarray) -> float:

@@ -13,14 +13,19 @@ Every H carries ``period_multiple``: the response period in input periods
 over the last input period, which depends on the window: flagged, never a
 steady-state value).
 
-With ``floquet=True`` (``airsusp tf --floquet``), where the window test
-left a stepped-sine response not periodic, the stable periodic orbit the
-run is heading to is looked for by shooting
-(:func:`~airsusp.analysis.steady_orbits.resolve_period_multiples`): found,
-the period, H and phase are the orbit's; and every periodic point carries
-its Floquet multipliers and ``spectral_radius`` (docs/nonlinear-dynamics.md).
-It costs 0.5-2.5 s per undecided point (the direct law has 23 of 50 above
-4.7 Hz), so it is an option.
+The period multiple of a stepped-sine point is decided by the stability of
+a converged orbit where the window test is not conclusive (``floquet``,
+default ``decide``: :func:`~airsusp.analysis.steady_orbits.decide_period_multiples`):
+a point left not periodic gets the period, H and phase of the stable orbit
+(period <= 12 T) the run is heading to, found by shooting, and its Floquet
+multipliers; a period-k point (k > 1) is checked for a stable orbit of a
+divisor of k. Without such an orbit it stays not periodic (quasi-periodic or
+chaotic: ``airsusp atlas`` tells which). A fixed valve costs nothing extra
+(its window test is conclusive); an undecided switching-law point 0.2-1 s
+(docs/nonlinear-dynamics.md section 2). ``floquet="full"`` (or True;
+``airsusp tf --floquet``) adds the multipliers of every periodic point
+(coordinate ``spectral_radius``); ``floquet="off"`` (or False; ``airsusp tf
+--no-floquet``) keeps the window test alone.
 
 Every H also carries ``phase`` [deg]: the phase of the body displacement's
 fundamental relative to the input's, ``angle(Z / Z0)`` in [-180, 180], with
@@ -94,7 +99,7 @@ def frequency_response(params: Parameters, frequency: float | Sequence[float] | 
                        progress: Callable[[int], None] | None = None,
                        output: str | None = None,
                        tracks: tuple[tuple[float, float], ...] = (),
-                       floquet: bool = False) -> xr.DataArray:
+                       floquet: bool | str | None = "decide") -> xr.DataArray:
     """Transfer function of vertical displacement H(f) = |Z(f)|/|Z0(f)| [-].
 
     Parameters
@@ -131,10 +136,12 @@ def frequency_response(params: Parameters, frequency: float | Sequence[float] | 
     tracks : tuple of (float, float)
         (delay [s], gain [-]) of input tracks 1, 2 ... of a multi-track
         model (:class:`~airsusp.engine.cases.Case`).
-    floquet : bool
-        Decide the stepped-sine points left not periodic by shooting for a
-        stable orbit, and add the Floquet multipliers of every periodic one
-        (coordinate ``spectral_radius``; docs/nonlinear-dynamics.md).
+    floquet : str or bool
+        ``decide`` (default; None too): period multiples the window test
+        leaves open decided by orbit stability (module docstring);
+        ``full`` (True): also the Floquet multipliers of every periodic
+        point (coordinate ``spectral_radius``); ``off`` (False): the window
+        test alone (docs/nonlinear-dynamics.md section 2). Stepped sine only.
 
     Returns
     -------
@@ -158,8 +165,10 @@ class FrequencyResponse:
     negative when the body lags) and ``period_multiple`` (0: not periodic)
     are arrays of one length; the rest labels the computation (``parameters``
     is the parameter set as JSON). ``multipliers`` (one array of complex
-    Floquet multipliers per frequency, None where not computed) and
-    ``spectral_radius`` (NaN there) come with ``floquet=True``.
+    Floquet multipliers per frequency, None where not computed: by default
+    the points decided by shooting, with ``floquet="full"`` every periodic
+    one) and ``spectral_radius`` (NaN there) are None with ``floquet="off"``
+    and for a multisine.
     """
 
     frequency: np.ndarray
@@ -213,7 +222,7 @@ def frequency_response_values(params: Parameters, frequency: float | Sequence[fl
                               progress: Callable[[int], None] | None = None,
                               output: str | None = None,
                               tracks: tuple[tuple[float, float], ...] = (),
-                              floquet: bool = False) -> FrequencyResponse:
+                              floquet: bool | str | None = "decide") -> FrequencyResponse:
     """:func:`frequency_response` without xarray: the same H(f) as plain arrays.
 
     Takes the parameters of :func:`frequency_response` (same meaning, units
@@ -223,6 +232,7 @@ def frequency_response_values(params: Parameters, frequency: float | Sequence[fl
     """
     if method not in METHODS:
         raise ParameterError("method", method, "'stepped' or 'multisine'")
+    mode = steady_orbits.floquet_mode(floquet)
     engine = engine or dispatch.DEFAULT_ENGINE
     law = get_controller(controller)
     spec = get_model(model)
@@ -239,9 +249,11 @@ def frequency_response_values(params: Parameters, frequency: float | Sequence[fl
         lines = validate_frequencies(frequency)
         cases = [case(Sine(float(f), amplitude)) for f in lines]
         states = dispatch.run_steady_states(cases, options, engine, progress)
-        if floquet:
-            states = steady_orbits.resolve_period_multiples(
-                cases, states, engine, (options or SteadyOptions()).max_multiple)
+        if mode != "off":
+            states = steady_orbits.decide_period_multiples(
+                cases, states, engine, max((options or SteadyOptions()).max_multiple,
+                                           steady_orbits.DECISION_MAX_MULTIPLE))
+        if mode == "full":
             states = steady_orbits.orbit_multipliers(cases, states, engine)
         values = np.array([s.transmissibility[0] for s in states])
         phases = np.array([_phase(s)[0] for s in states])
@@ -259,7 +271,7 @@ def frequency_response_values(params: Parameters, frequency: float | Sequence[fl
         values = states[0].transmissibility
         phases = _phase(states[0])
         multiples = np.full(lines.size, states[0].period_multiple or 0, dtype=int)
-    found = (tuple(s.multipliers for s in states) if floquet and method == "stepped"
+    found = (tuple(s.multipliers for s in states) if method == "stepped" and mode != "off"
              else None)
     return FrequencyResponse(
         frequency=lines, H=values, phase=phases, period_multiple=multiples, method=method,

@@ -5,13 +5,28 @@ boundaries (docs/model.md section 6). That test is fragile where the run
 contracts slowly or the batch engine's early exit judges a slow
 contraction hopeless: the direct law at 5.0675 Hz was "not periodic" on the
 batch engine (H 0.4125) while the reference engine found period 4 (H 0.1712).
-:func:`resolve_period_multiples` takes the engines' steady states and, for each
-sine case left "not periodic", looks for the stable periodic orbit the run is
-heading to (:func:`~airsusp.analysis.floquet.periodic_orbit`: settle, shoot
-for the most likely multiples, accept a stable orbit the run approaches).
-Found: the state reports that period, H and phase over the orbit, and its
-Floquet multipliers. Not found: it stays not periodic.
-:func:`orbit_multipliers` adds the multipliers of every periodic state.
+:func:`decide_period_multiples` (the default of ``airsusp tf`` and
+:func:`~airsusp.analysis.frequency_response.frequency_response`) settles
+what the window test leaves open, by the stability of a converged orbit:
+
+* a response left "not periodic" is given the period of the stable periodic
+  orbit (period <= 12 T) the run is heading to, if one exists
+  (:func:`resolve_period_multiples`, with
+  :func:`~airsusp.analysis.floquet.periodic_orbit`: settle, shoot for the most
+  likely multiples, accept a stable orbit the run approaches). Found: the
+  state reports that period, H and phase over the orbit, and its Floquet
+  multipliers. Not found: it stays not periodic (no stable orbit of period
+  <= 12 T near the run; ``airsusp atlas`` then tells quasi-periodic from
+  chaotic by long simulation, docs/atlas.md);
+* a response found periodic with ``k > 1`` is checked for a stable orbit of a
+  proper divisor of ``k`` that the run approaches (a slowly spiralling run
+  onto a period-1 orbit can repeat after k periods first: the reference
+  engine's period 4 of the direct law at 3.954 Hz).
+
+A period-1 response the window test accepted is conclusive already: the
+run converged onto that orbit (or the batch engine's shooting found it
+stable and the run approaching it). :func:`orbit_multipliers` adds the
+multipliers of every periodic state (``airsusp tf --floquet``).
 """
 
 from __future__ import annotations
@@ -27,11 +42,39 @@ from airsusp.engine.cases import Case, SteadyState
 from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.excitation import Sine
 
-__all__ = ["SETTLE_RTOL", "orbit_multipliers", "resolve_period_multiples", "time_engine_for"]
+__all__ = ["DECISION_MAX_MULTIPLE", "FLOQUET_MODES", "SETTLE_RTOL", "decide_period_multiples",
+           "floquet_mode", "orbit_multipliers", "resolve_period_multiples", "time_engine_for"]
 
 #: Integrator tolerance of the settling before shooting (the shooting itself
 #: runs at the periodic system's 1e-12) [-].
 SETTLE_RTOL = 1e-9
+#: Longest response period a stable orbit is looked for with, in input periods (issue 15) [-].
+DECISION_MAX_MULTIPLE = 12
+#: What the steady states of a stepped sine get: ``off`` the window test alone,
+#: ``decide`` (default) :func:`decide_period_multiples`, ``full`` that and the
+#: multipliers of every periodic state.
+FLOQUET_MODES = ("off", "decide", "full")
+
+
+def floquet_mode(value: object) -> str:
+    """The Floquet mode of a ``floquet`` argument: True is ``full``, False ``off``, None ``decide``.
+
+    Parameters
+    ----------
+    value : bool or str or None
+        ``off``, ``decide``, ``full``, a bool or None.
+
+    Returns
+    -------
+    str
+    """
+    if value is None:
+        return "decide"
+    if isinstance(value, bool):
+        return "full" if value else "off"
+    if value not in FLOQUET_MODES:
+        raise ParameterError("floquet", value, "off, decide or full (or a bool)")
+    return str(value)
 
 
 def time_engine_for(engine: object) -> str:
@@ -70,6 +113,68 @@ def _start(system: CaseSystem, state: SteadyState) -> np.ndarray:
     return full
 
 
+def decide_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState],
+                            engine: object = None, max_multiple: int = DECISION_MAX_MULTIPLE
+                            ) -> list[SteadyState]:
+    """The steady states with their period multiples decided by orbit stability (module doc).
+
+    Cost: nothing for a period-1 state; for a period-k state (k > 1) a shot
+    for each proper divisor of k (typically 0.1-0.3 s); for a not periodic
+    one 0.2-1 s of shooting on 2 cores (docs/nonlinear-dynamics.md section 2).
+
+    Parameters
+    ----------
+    cases : sequence of Case
+        The cases the states are of [-].
+    states : sequence of SteadyState
+        Their steady states (any engine) [-].
+    engine : str, optional
+        The steady-state engine they came from.
+    max_multiple : int
+        Longest period looked for, in input periods [-].
+
+    Returns
+    -------
+    list of SteadyState
+        One per case; a changed one has ``period_multiple``, H and phase from
+        the orbit, ``final_state`` the orbit's state at t = 0 and
+        ``multipliers`` its Floquet multipliers.
+    """
+    out = resolve_period_multiples(cases, states, engine, max_multiple)
+    for i, (case, state) in enumerate(zip(cases, out, strict=True)):
+        k = state.period_multiple
+        if k is None or k == 1 or state.multipliers is not None:
+            continue
+        divisors = tuple(d for d in range(1, k) if k % d == 0)
+        found = _orbit_state(case, state, engine, k, multiples=divisors, settle_periods=2 * k,
+                             rounds=1)
+        if found is not None:
+            out[i] = found
+    return out
+
+
+def _orbit_state(case: Case, state: SteadyState, engine: object, max_multiple: int,
+                 **options) -> SteadyState | None:
+    """The state replaced by the stable orbit the run approaches, or None if none."""
+    system = _system(case, engine)
+    if system is None:
+        return None
+    try:
+        orbit = periodic_orbit(system, _start(system, state), max_multiple,
+                               settle_system=system.with_rtol(SETTLE_RTOL), **options)
+    except PhysicalRangeError:
+        return None
+    if orbit is None or orbit.floquet is None:
+        return None
+    ratio = orbit.response
+    return dataclasses.replace(
+        state, response=np.array([ratio * state.input[0]]),
+        period_multiple=orbit.period_multiple,
+        simulated_time=state.simulated_time + orbit.run_periods * system.period(system.value),
+        final_state=orbit.state, switches_per_period=orbit.switches_per_period,
+        multipliers=orbit.floquet.multipliers)
+
+
 def resolve_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState],
                              engine: object = None, max_multiple: int = 8
                              ) -> list[SteadyState]:
@@ -98,23 +203,9 @@ def resolve_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState
     for i, (case, state) in enumerate(zip(cases, states, strict=True)):
         if state.period_multiple is not None:
             continue
-        system = _system(case, engine)
-        if system is None:
-            continue
-        try:
-            orbit = periodic_orbit(system, _start(system, state), max_multiple,
-                                   settle_system=system.with_rtol(SETTLE_RTOL))
-        except PhysicalRangeError:
-            continue
-        if orbit is None or orbit.floquet is None:
-            continue
-        ratio = orbit.response
-        out[i] = dataclasses.replace(
-            state, response=np.array([ratio * state.input[0]]),
-            period_multiple=orbit.period_multiple,
-            simulated_time=state.simulated_time + orbit.run_periods * system.period(system.value),
-            final_state=orbit.state, switches_per_period=orbit.switches_per_period,
-            multipliers=orbit.floquet.multipliers)
+        found = _orbit_state(case, state, engine, max_multiple)
+        if found is not None:
+            out[i] = found
     return out
 
 

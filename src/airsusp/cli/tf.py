@@ -109,10 +109,13 @@ def tf_command(
                                                            "instead of the table."),
     out: Path | None = typer.Option(None, "--out", help="Write the result (.nc, .csv, .json)."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG plot."),
-    floquet: bool = typer.Option(False, "--floquet", help="Decide points left not periodic "
-                                 "by shooting for a stable orbit, and add the Floquet "
-                                 "multipliers of each periodic point (--json: multipliers, "
-                                 "spectral_radius; .nc: spectral_radius)."),
+    floquet: bool | None = typer.Option(
+        None, "--floquet/--no-floquet",
+        help="Default: period multiples the window test leaves open are decided by the "
+             "stability of a converged orbit (shooting; docs/nonlinear-dynamics.md). "
+             "--floquet: also the Floquet multipliers of every periodic point (--json: "
+             "multipliers, spectral_radius; .nc: spectral_radius); --no-floquet: the "
+             "window test alone."),
 ) -> None:
     """Transfer function H(f) = |Z|/|Z0| of the body displacement (docs/model.md section 6).
 
