@@ -455,6 +455,8 @@ _BIFURCATION_LABELS = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "
                        "grazing": "G"}
 _BIFURCATION_MARKERS = {"fold": "o", "period-doubling": "s", "neimark-sacker": "D",
                         "grazing": "^"}
+#: One colour per branch (C3 marks the bifurcations).
+_BRANCH_COLOURS = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9")
 
 
 @_styled
@@ -462,7 +464,9 @@ def plot_branch(branch, unit: str = "", ax=None):
     """Plot H against the parameter along a branch: stable solid, unstable dashed.
 
     Bifurcations are marked and labelled (F fold, PD period doubling, NS
-    Neimark-Sacker, G grazing) with their parameter value.
+    Neimark-Sacker, G grazing) with their parameter value. Branches switched
+    to at period doublings (``branch.branches``) are drawn in the same way in
+    further colours, labelled with their period.
 
     Parameters
     ----------
@@ -479,26 +483,32 @@ def plot_branch(branch, unit: str = "", ax=None):
     """
     plt = _pyplot()
     fig, ax = _figure_axes(plt, ax, (7, 4.2))
-    values = np.array([p.value for p in branch.points])
-    h = np.array([p.H for p in branch.points])
-    stable = np.array([p.stable for p in branch.points])
-    labelled = set()
-    for i in range(values.size - 1):
-        kind = bool(stable[i] and stable[i + 1])
-        label = ("stable" if kind else "unstable") if kind not in labelled else None
-        labelled.add(kind)
-        ax.plot(values[i:i + 2], h[i:i + 2], "-" if kind else "--", color="C0",
-                label=label)
-    if values.size == 1:
-        ax.plot(values, h, "o", color="C0")
-    for b in branch.bifurcations:
-        ax.plot([b.value], [b.H], _BIFURCATION_MARKERS[b.type], color="C3", mfc="none",
-                ms=7, label=None)
-        ax.annotate(f"{_BIFURCATION_LABELS[b.type]} {b.value:.4g}", (b.value, b.H),
-                    textcoords="offset points", xytext=(4, 6), fontsize=7.5, color="C3")
+    every = branch.all_branches() if hasattr(branch, "all_branches") else [branch]
+    for number, one in enumerate(every):
+        colour = _BRANCH_COLOURS[number % len(_BRANCH_COLOURS)]
+        tag = "" if len(every) == 1 else f"period {one.periods}T, "
+        values = np.array([p.value for p in one.points])
+        h = np.array([p.H for p in one.points])
+        stable = np.array([p.stable for p in one.points])
+        labelled = set()
+        for i in range(values.size - 1):
+            kind = bool(stable[i] and stable[i + 1])
+            label = (tag + ("stable" if kind else "unstable")) if kind not in labelled else None
+            labelled.add(kind)
+            ax.plot(values[i:i + 2], h[i:i + 2], "-" if kind else "--", color=colour,
+                    label=label)
+        if values.size == 1:
+            ax.plot(values, h, "o", color=colour)
+        for b in one.bifurcations:
+            ax.plot([b.value], [b.H], _BIFURCATION_MARKERS[b.type], color="C3", mfc="none",
+                    ms=7, label=None)
+            ax.annotate(f"{_BIFURCATION_LABELS[b.type]} {b.value:.4g}", (b.value, b.H),
+                        textcoords="offset points", xytext=(4, 6), fontsize=7.5, color="C3")
     ax.set_xlabel(f"{branch.parameter} [{unit}]" if unit else branch.parameter)
     ax.set_ylabel("H = |Z| / |Z0| [-]")
-    ax.set_title(f"branch of period-{branch.periods} orbits")
+    ax.set_title(f"branch of period-{branch.periods} orbits" if len(every) == 1 else
+                 "branches of periodic orbits (" + ", ".join(
+                     f"period {b.periods}T" for b in every) + ")")
     ax.legend(loc="best")
     fig.tight_layout()
     return fig, ax

@@ -170,7 +170,14 @@ class Branch:
     ends : tuple of (str, float)
         Why each direction stopped (``range``, ``max_points`` or
         ``corrector``: the step fell below ``min_step``, e.g. at a non-smooth
-        point of the map) and the parameter value of its last point.
+        point of the map; ``merge``: a doubled branch's end at the period
+        doubling it was born at) and the parameter value of its last point.
+    origin : Bifurcation or None
+        The period doubling a switched branch starts at (None: a primary branch).
+    branches : tuple of Branch
+        The period-2k branches switched to at this branch's period doublings
+        (``continue_branch(..., switch_branches=...)``;
+        :mod:`airsusp.analysis.branch_switch`).
     """
 
     parameter: str
@@ -180,12 +187,33 @@ class Branch:
     run_periods: int
     evaluations: int
     ends: tuple = ()
+    origin: Bifurcation | None = None
+    branches: tuple = ()
 
     def to_dict(self) -> dict:
-        """The ``airsusp continue --json`` object."""
-        return {"parameter": self.parameter,
-                "branch": [p.to_dict() for p in self.points],
-                "bifurcations": [b.to_dict() for b in self.bifurcations]}
+        """The ``airsusp continue --json`` object.
+
+        ``{"parameter", "branch", "bifurcations"}`` (the issue's format); a
+        branch with switched branches adds ``"branches"``: one object each,
+        with the same keys plus ``"periods"`` and ``"origin"`` (``{"type",
+        "value"}`` of the period doubling it starts at).
+        """
+        out = {"parameter": self.parameter,
+               "branch": [p.to_dict() for p in self.points],
+               "bifurcations": [b.to_dict() for b in self.bifurcations]}
+        if self.origin is not None:
+            out["periods"] = self.periods
+            out["origin"] = {"type": self.origin.type, "value": float(self.origin.value)}
+        if self.branches:
+            out["branches"] = [b.to_dict() for b in self.branches]
+        return out
+
+    def all_branches(self) -> list[Branch]:
+        """This branch and every branch switched to from it, depth first."""
+        out = [self]
+        for child in self.branches:
+            out.extend(child.all_branches())
+        return out
 
     def to_dataset(self, state_names: tuple[str, ...] = (), attrs: dict | None = None):
         """The branch as an xarray Dataset (dims ``point``, ``multiplier``, ``bifurcation``).
@@ -241,10 +269,42 @@ class Branch:
             "bifurcation_multiplier_real": (("bifurcation", "multiplier"), mu_b.real),
             "bifurcation_multiplier_imag": (("bifurcation", "multiplier"), mu_b.imag),
         }
+        origin = {} if self.origin is None else {"origin_type": self.origin.type,
+                                                 "origin_value": float(self.origin.value)}
         return xr.Dataset(data, coords={"state": names},
                           attrs={"parameter": self.parameter, "periods": self.periods,
                                  "run_periods": self.run_periods,
-                                 "map_evaluations": self.evaluations, **(attrs or {})})
+                                 "map_evaluations": self.evaluations, **origin,
+                                 **(attrs or {})})
+
+    def write_netcdf(self, path, state_names: tuple[str, ...] = (),
+                     attrs: dict | None = None) -> None:
+        """Write the branch to a NetCDF file; each switched branch as a group.
+
+        The root holds this branch (:meth:`to_dataset`), with the attribute
+        ``branch_groups`` naming the groups (``branch_1``, ``branch_2`` ...,
+        depth first) that hold the switched branches, each with its
+        ``periods``, ``origin_type`` and ``origin_value``
+        (``xarray.open_dataset(path, group="branch_1")``).
+
+        Parameters
+        ----------
+        path : str or Path
+            File to write (h5netcdf).
+        state_names : tuple of str
+            Names of the state components.
+        attrs : dict, optional
+            Extra attributes of the root.
+        """
+        others = self.all_branches()[1:]
+        names = [f"branch_{i + 1}" for i in range(len(others))]
+        root = self.to_dataset(state_names, attrs)
+        if names:
+            root.attrs["branch_groups"] = " ".join(names)
+        root.to_netcdf(path, engine="h5netcdf")
+        for name, other in zip(names, others, strict=True):
+            other.to_dataset(state_names).to_netcdf(path, mode="a", group=name,
+                                                    engine="h5netcdf")
 
 
 @dataclass
@@ -395,7 +455,8 @@ def continue_branch(system: PeriodicSystem, state: np.ndarray, value: float | No
                     max_points: int = 200, locate_tolerance: float | None = None,
                     tolerance: float = 1e-8, fd_step: float = DEFAULT_FD_STEP,
                     directions: tuple[int, ...] = (1, -1),
-                    progress: Callable[[int], None] | None = None) -> Branch:
+                    progress: Callable[[int], None] | None = None,
+                    switch_branches: int = 0) -> Branch:
     """Continue the branch of period-k orbits through a point, both ways, bifurcations located.
 
     Parameters
@@ -430,11 +491,18 @@ def continue_branch(system: PeriodicSystem, state: np.ndarray, value: float | No
         Directions along the initial tangent to follow (+1: increasing parameter).
     progress : callable, optional
         Called with 1 per accepted point.
+    switch_branches : int
+        At each located period doubling, switch to the period-2k branch born
+        there and continue it (:func:`~airsusp.analysis.branch_switch.doubled_branch`),
+        this many doublings deep (0: none; 1: the doubled branches; 2: also
+        theirs ...). They are returned in ``Branch.branches`` [-].
 
     Returns
     -------
     Branch
     """
+    if int(switch_branches) != switch_branches or switch_branches < 0:
+        raise ParameterError("switch_branches", switch_branches, "an integer >= 0")
     value = float(system.value if value is None else value)
     if int(periods) != periods or periods < 1:
         raise ParameterError("periods", periods, "an integer >= 1")
@@ -448,8 +516,7 @@ def continue_branch(system: PeriodicSystem, state: np.ndarray, value: float | No
         if not ok:
             raise ParameterError(name, number, "0 < min_step <= step <= max_step")
     span = high - low
-    if locate_tolerance is None:
-        locate_tolerance = 1e-4 if system.parameter in ("frequency", "omega") else 1e-4 * span
+    locate_tolerance = _locate_default(system.parameter, span, locate_tolerance)
     walker = _Continuer(system, int(periods), value, span, fd_step, tolerance)
     u0 = np.append(np.asarray(state, dtype=float) / walker.scales, value / span)
     first = _first_point(walker, u0)
@@ -463,7 +530,6 @@ def continue_branch(system: PeriodicSystem, state: np.ndarray, value: float | No
                            max_points, locate_tolerance, progress))
     points: list[_Point] = []
     bifurcations: list[Bifurcation] = []
-    arclengths: list[float] = []
     for (side_points, side_bifurcations, _), direction in zip(sides, directions, strict=True):
         if direction < 0:
             points = side_points[:0:-1] + points
@@ -478,15 +544,47 @@ def continue_branch(system: PeriodicSystem, state: np.ndarray, value: float | No
     inside = [p for p in points if low <= walker.state(p.u)[1] <= high]
     points = inside or [first]
     bifurcations = [b for b in bifurcations if low <= b.value <= high]
+    out = branch_points(walker, points)
+    ends = tuple((reason, walker.state(side[-1].u)[1]) for side, _, reason in sides)
+    branch = Branch(system.parameter, int(periods), out, bifurcations, walker.run_periods,
+                    walker.evaluations, ends)
+    if switch_branches:
+        from airsusp.analysis.branch_switch import switch_at_doublings
+
+        branch = switch_at_doublings(system, branch, (low, high), int(switch_branches),
+                                     step=step, min_step=min_step, max_step=max_step,
+                                     max_points=max_points, locate_tolerance=locate_tolerance,
+                                     tolerance=tolerance, fd_step=fd_step, progress=progress)
+    return branch
+
+
+def _locate_default(parameter: str, span: float, tolerance: float | None) -> float:
+    """Bracket width of a located bifurcation: 1e-4 in a frequency, else 1e-4 of the range."""
+    if tolerance is not None:
+        return float(tolerance)
+    return 1e-4 if parameter in ("frequency", "omega") else 1e-4 * span
+
+
+def branch_points(walker: _Continuer, points: list[_Point]) -> list[BranchPoint]:
+    """The corrected points as :class:`BranchPoint` objects, with their arclengths.
+
+    Parameters
+    ----------
+    walker : _Continuer
+        The continuation the points come from (its scaling) [-].
+    points : list of _Point
+        In branch order [-].
+
+    Returns
+    -------
+    list of BranchPoint
+    """
     arclengths = [0.0]
     for a, b in zip(points[:-1], points[1:], strict=True):
         arclengths.append(arclengths[-1] + float(np.linalg.norm(b.u - a.u)))
-    out = [BranchPoint(walker.state(p.u)[1], walker.state(p.u)[0], abs(p.response),
-                       p.floquet.multipliers, p.floquet.stable, p.switches,
-                       p.floquet.accuracy, s) for p, s in zip(points, arclengths, strict=True)]
-    ends = tuple((reason, walker.state(side[-1].u)[1]) for side, _, reason in sides)
-    return Branch(system.parameter, int(periods), out, bifurcations, walker.run_periods,
-                  walker.evaluations, ends)
+    return [BranchPoint(walker.state(p.u)[1], walker.state(p.u)[0], abs(p.response),
+                        p.floquet.multipliers, p.floquet.stable, p.switches,
+                        p.floquet.accuracy, s) for p, s in zip(points, arclengths, strict=True)]
 
 
 def _first_point(walker: _Continuer, u0: np.ndarray) -> _Point:

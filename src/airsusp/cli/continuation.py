@@ -102,6 +102,10 @@ def continue_command(
                                                          "reference."),
     json_output: bool = typer.Option(False, "--json", help="Print one JSON object on stdout "
                                                            "instead of the table."),
+    switch_branch: bool = typer.Option(
+        False, "--switch-branch",
+        help="At each period doubling located, switch to the period-2k branch born there "
+             "and continue it too (table, figure, --json \"branches\", .nc groups)."),
     out: Path | None = typer.Option(None, "--out", help="Write the branch (.nc)."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG figure."),
 ) -> None:
@@ -110,7 +114,8 @@ def continue_command(
     Prints a table on stdout: each point's parameter value, H, largest
     |Floquet multiplier|, valve switches per period and stability, then the
     bifurcations located on it (fold, period-doubling, Neimark-Sacker,
-    grazing).
+    grazing). With ``--switch-branch``, the period-2k branch born at each
+    period doubling follows, in the same form.
     """
     params = build_parameters(preset, config, set_)
     if out is not None and out.suffix.lower() != ".nc":
@@ -160,11 +165,19 @@ def continue_command(
     direction = 1 if stop_value > start_value else -1
     branch = continue_branch(system, orbit.state, start_value, periods=orbit.periods,
                              bounds=(start_value, stop_value), step=first_step,
-                             max_points=points, directions=(direction, -direction))
+                             max_points=points, directions=(direction, -direction),
+                             switch_branches=1 if switch_branch else 0)
     elapsed = time.perf_counter() - began
     echo_err(f"airsusp: {len(branch.points)} points, {len(branch.bifurcations)} "
              f"bifurcations in {elapsed:.1f} s ({branch.run_periods} run-periods)")
-    for reason, value in branch.ends:
+    for child in branch.branches:
+        echo_err(f"airsusp: switched at the period doubling at {parameter} = "
+                 f"{child.origin.value:.6g}: period-{child.periods} branch, "
+                 f"{len(child.points)} points")
+    if switch_branch and not branch.branches:
+        echo_err("airsusp: notice: no period-doubled branch to switch to (none located, "
+                 "or no distinct period-2k orbit found next to it)")
+    for reason, value in [end for b in branch.all_branches() for end in b.ends]:
         if reason == "corrector":
             echo_err(f"airsusp: notice: the branch ends at {parameter} = {value:.6g}: the "
                      "corrector failed at the smallest step (a non-smooth point of the map, "
@@ -176,8 +189,7 @@ def continue_command(
         attrs = {"model": spec.name, "controller": law.name, "engine": engine,
                  "units": unit, "elapsed_time": elapsed,
                  "parameters": dump_json(parameters_to_mapping(params))}
-        dataset = branch.to_dataset(system.state_names, attrs)
-        atomic_write(out, lambda path: dataset.to_netcdf(path, engine="h5netcdf"))
+        atomic_write(out, lambda path: branch.write_netcdf(path, system.state_names, attrs))
     if plot is not None:
         from airsusp.plotting import plot_branch
 
@@ -187,6 +199,14 @@ def continue_command(
 
         atomic_write(plot, _save)
     if json_output:
-        sys.stdout.write(dump_json(branch.to_dict()) + "\n")
+        payload = branch.to_dict()
+        if switch_branch:
+            payload.setdefault("branches", [])
+        sys.stdout.write(dump_json(payload) + "\n")
     else:
-        sys.stdout.write(branch_table(branch, unit) + "\n")
+        tables = [branch_table(branch, unit)]
+        for child in branch.all_branches()[1:]:
+            tables.append(f"period-{child.periods} branch from the {child.origin.type} at "
+                          f"{parameter} = {child.origin.value:.6f} {unit}:\n"
+                          + branch_table(child, unit))
+        sys.stdout.write("\n\n".join(tables) + "\n")
