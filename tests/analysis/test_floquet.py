@@ -145,31 +145,59 @@ def test_stability_verdict_agrees_with_long_simulation(direct_orbits, frequency,
     assert (last < 0.7 * first) if stable else (last > 1.25 * first)
 
 
-def test_shooting_finds_period_four_of_the_direct_law(paper):
+def test_default_path_decides_period_four_of_the_direct_law(paper):
     # The issue's fragile case: 5.0675 Hz, direct law. The reference engine
     # settles on period 4, H = 0.171249 (airsusp tf --engine reference);
-    # the batch engine's early exit said "not periodic", H 0.4125.
+    # the batch engine's window test alone (floquet="off") says "not
+    # periodic", H 0.4125. The default decision shoots for the stable orbit.
     from airsusp.analysis.frequency_response import frequency_response_values
 
-    response = frequency_response_values(paper, [5.0675], controller="direct",
-                                         engine="batch", floquet=True)
+    alone = frequency_response_values(paper, [5.0675], controller="direct", engine="batch",
+                                      floquet="off")
+    assert alone.period_multiple[0] == 0 and alone.multipliers is None
+    response = frequency_response_values(paper, [5.0675], controller="direct", engine="batch")
     assert response.period_multiple[0] == 4
     assert abs(response.H[0] - 0.171249) < 2e-5
     assert response.spectral_radius[0] < 0.7  # |mu| 0.571 for the 4-period map
 
 
-def test_quarter2_small_amplitude_fixed_valve_is_periodic(paper):
+def test_default_path_quarter2_small_amplitude_fixed_valve_is_periodic(paper):
     # The issue's second fragile case: quarter2, 1e-5 m, 11 Hz, fixed valve;
-    # H matches the linear model (airsusp linear) to 2e-5.
+    # H matches the linear model (airsusp linear) to 2e-5. A fixed valve's
+    # window test is conclusive: the default adds nothing to compute.
     from airsusp.analysis.frequency_response import frequency_response_values
     from airsusp.analysis.linear import linear_transfer_function
 
-    response = frequency_response_values(paper, [11.0], amplitude=1e-5, model="quarter2",
-                                         floquet=True)
+    response = frequency_response_values(paper, [11.0], amplitude=1e-5, model="quarter2")
     assert response.period_multiple[0] == 1
-    assert response.spectral_radius[0] < 1.0
     linear = linear_transfer_function(paper, [11.0], amplitude=1e-5, model="quarter2")
     assert abs(response.H[0] - float(linear.values[0])) < 2e-5
+    full = frequency_response_values(paper, [11.0], amplitude=1e-5, model="quarter2",
+                                     floquet=True)
+    assert full.period_multiple[0] == 1 and full.spectral_radius[0] < 1.0
+    assert full.H[0] == response.H[0]
+
+
+def test_a_slow_spiral_labelled_period_four_is_period_one(paper):
+    # A period-k label (k > 1) is checked for a stable orbit of a divisor of
+    # k: a run spiralling slowly onto a period-1 orbit (complex multipliers,
+    # rotation near 1/4) repeats after 4 periods first. Here the window test
+    # is handed a period-4 label on the direct law's stable period-1 orbit at
+    # 3.954 Hz (the reference engine's label there, docs/nonlinear-dynamics.md
+    # section 6): the decision reports period 1, H unchanged to 1e-6.
+    import dataclasses
+
+    from airsusp.analysis.steady_orbits import decide_period_multiples
+    from airsusp.engine import dispatch
+
+    case = Case(paper, Sine(3.954), get_controller("direct"))
+    (state,) = dispatch.run_steady_states([case], None, "batch")
+    assert state.period_multiple == 1
+    (decided,) = decide_period_multiples([case], [dataclasses.replace(state,
+                                                                      period_multiple=4)])
+    assert decided.period_multiple == 1
+    assert abs(decided.transmissibility[0] - state.transmissibility[0]) < 1e-6
+    assert np.max(np.abs(decided.multipliers)) < 1.0
 
 
 def test_valve_with_memory_is_declined(paper):

@@ -63,3 +63,15 @@ def test_tf_floquet_reports_multipliers(capsys):
     (radius,) = payload["spectral_radius"]
     assert len(multipliers) == 3  # 4 states, the air mass's trivial multiplier removed
     assert radius == pytest.approx(max(np.hypot(*m) for m in multipliers)) and radius < 1
+
+
+def test_switch_branch_without_a_period_doubling_says_so(capsys):
+    # The direct law's period-1 branch has no period doubling at 4.0-4.1 Hz:
+    # the JSON carries an empty "branches" list and stderr says why.
+    code, stdout, stderr = run_cli(["continue", "--controller", "direct", "--start", "4.0",
+                                    "--stop", "4.1", "--switch-branch", "--json"], capsys)
+    assert code == 0, stderr
+    payload = json.loads(stdout)
+    assert list(payload) == ["parameter", "branch", "bifurcations", "branches"]
+    assert payload["branches"] == []
+    assert "no period-doubled branch" in stderr

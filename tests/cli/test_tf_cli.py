@@ -165,3 +165,20 @@ def test_tolerance_options_are_validated(capsys):
     code, _, err = run_cli(["tf", "--freq", "1.3", "--rtol", "1e-6", "--tolerance", "1e-6"],
                            capsys)
     assert code == 2 and "tolerance" in err
+
+
+def test_tf_decides_the_period_of_the_direct_law_at_5_0675_hz_by_default(capsys):
+    # Issue 15: the window test alone (--no-floquet) leaves it not periodic
+    # (H 0.4125); by default the stable period-4 orbit the run approaches is
+    # found by shooting (H 0.171249, the reference engine's).
+    args = ["tf", "--controller", "direct", "--freq", "5.0675", "--json"]
+    code, stdout, stderr = run_cli(args + ["--no-floquet"], capsys)
+    assert code == 0, stderr
+    alone = json.loads(stdout)
+    assert alone["period_multiple"] == [None] and "multipliers" not in alone
+    code, stdout, stderr = run_cli(args, capsys)
+    assert code == 0, stderr
+    decided = json.loads(stdout)
+    assert decided["period_multiple"] == [4]
+    assert abs(decided["H"][0] - 0.171249) < 2e-5
+    assert 0.5 < decided["spectral_radius"][0] < 0.7
