@@ -6,7 +6,7 @@ import numpy as np
 
 from airsusp.analysis.floquet import PeriodicOrbit, shoot
 from airsusp.analysis.periodic_system import CaseSystem
-from airsusp.analysis.steady_orbits import resolve_period_multiples
+from airsusp.analysis.steady_orbits import decide_period_multiples
 from airsusp.engine import dispatch
 from airsusp.errors import ParameterError
 
@@ -18,8 +18,8 @@ def start_orbit(system: CaseSystem, value: float, periods: int | None = None,
     """The period-k orbit at a parameter value, from the steady state of a run from rest.
 
     The case at ``value`` is run to its steady state (the steady-state
-    engine matching ``engine``; a response left not periodic is resolved by
-    :func:`~airsusp.analysis.steady_orbits.resolve_period_multiples`); the
+    engine matching ``engine``; its period multiple decided by orbit
+    stability, :func:`~airsusp.analysis.steady_orbits.decide_period_multiples`); the
     orbit is then shot for from its final state, with ``periods`` (default
     the steady state's period multiple, 1 if not periodic: the unstable
     forced orbit).
@@ -43,7 +43,7 @@ def start_orbit(system: CaseSystem, value: float, periods: int | None = None,
     case = system.case_at(value)
     steady_engine = "reference" if engine == "reference" else "batch"
     states = dispatch.run_steady_states([case], None, steady_engine)
-    state = resolve_period_multiples([case], states, steady_engine)[0]
+    state = decide_period_multiples([case], states, steady_engine)[0]
     k = periods or state.period_multiple or 1
     start = np.asarray(state.final_state, dtype=float)
     if start.size != len(system.state_names):
