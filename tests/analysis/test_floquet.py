@@ -207,3 +207,17 @@ def test_valve_with_memory_is_declined(paper):
     with pytest.raises(ParameterError, match="valve_hysteresis"):
         CaseSystem(Case(paper.replace(valve_hysteresis=0.01), Sine(2.0),
                         get_controller("direct")))
+
+
+def test_decision_leaves_models_without_a_period_map_to_the_window_test():
+    # The half car's conserved quantities are not the period map's (two air
+    # circuits): its labels stay the window test's, with no error.
+    from airsusp.analysis.frequency_response import frequency_response_values
+    from airsusp.params import load_preset
+
+    params = load_preset("halfcar-passenger-car")
+    args = dict(controller="direct", model="halfcar")
+    decided = frequency_response_values(params, [6.0], **args)
+    alone = frequency_response_values(params, [6.0], floquet="off", **args)
+    assert decided.period_multiple[0] == alone.period_multiple[0]
+    assert decided.H[0] == alone.H[0] and decided.multipliers == (None,)

@@ -41,6 +41,7 @@ from airsusp.analysis.periodic_system import CaseSystem
 from airsusp.engine.cases import Case, SteadyState
 from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.excitation import Sine
+from airsusp.params import Parameters
 
 __all__ = ["DECISION_MAX_MULTIPLE", "FLOQUET_MODES", "SETTLE_RTOL", "decide_period_multiples",
            "floquet_mode", "orbit_multipliers", "resolve_period_multiples", "time_engine_for"]
@@ -94,7 +95,16 @@ def time_engine_for(engine: object) -> str:
 
 
 def _system(case: Case, engine: object) -> CaseSystem | None:
-    if not isinstance(case.excitation, Sine):
+    """The case's period map, or None where the orbit cannot stand for the state.
+
+    None for a non-sine input, a valve with memory, a model other than the
+    quarter cars (:class:`~airsusp.params.Parameters`: the period map's
+    conserved quantities are theirs) and a transfer function of another
+    declared response than the model's first (the map's H is the body
+    displacement's).
+    """
+    if not (isinstance(case.excitation, Sine) and isinstance(case.params, Parameters)
+            and case.output_number == 0):
         return None
     try:
         return CaseSystem(case, engine=time_engine_for(engine))
@@ -162,7 +172,9 @@ def _orbit_state(case: Case, state: SteadyState, engine: object, max_multiple: i
     try:
         orbit = periodic_orbit(system, _start(system, state), max_multiple,
                                settle_system=system.with_rtol(SETTLE_RTOL), **options)
-    except PhysicalRangeError:
+    except (ParameterError, PhysicalRangeError):
+        # A run leaving the range, or a model whose invariants the period map
+        # does not know (periodic_system._invariants): the window test stands.
         return None
     if orbit is None or orbit.floquet is None:
         return None
@@ -239,7 +251,7 @@ def orbit_multipliers(cases: Sequence[Case], states: Sequence[SteadyState],
             continue
         try:
             result = floquet(system, _start(system, state), state.period_multiple)
-        except PhysicalRangeError:
+        except (ParameterError, PhysicalRangeError):
             continue
         out[i] = dataclasses.replace(state, multipliers=result.multipliers)
     return out

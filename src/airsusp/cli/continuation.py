@@ -114,7 +114,7 @@ def continue_command(
     Prints a table on stdout: each point's parameter value, H, largest
     |Floquet multiplier|, valve switches per period and stability, then the
     bifurcations located on it (fold, period-doubling, Neimark-Sacker,
-    grazing). With ``--switch-branch``, the period-2k branch born at each
+    grazing). With --switch-branch, the period-2k branch born at each
     period doubling follows, in the same form.
     """
     params = build_parameters(preset, config, set_)
