@@ -23,13 +23,25 @@ this one process, so the ratios compare like with like.
 
 * ``overhead_per_chunk_s = (dask_1_worker_s - in_process_1_thread_s) / chunks_1_worker``
   (the cost of shipping a chunk, scheduling it and storing its result);
-* ``scaling_efficiency_2_workers = dask_1_worker_s / (2 * dask_2_workers_s)``.
+  ``non_compute_per_chunk_1_worker_s``: the same from the worker's own
+  timestamps (wall time not spent inside a chunk, per chunk), which does
+  not depend on a second run's load;
+* ``scaling_efficiency_2_workers = dask_1_worker_s / (2 * dask_2_workers_s)``;
+  ``efficiency_2_workers_vs_in_process_1_thread`` the same against one
+  in-process thread; ``thread_efficiency_in_process`` the in-process
+  engine's own 2-thread efficiency on this machine at this time;
+* ``dask_1_worker`` / ``dask_2_workers``: where the time went
+  (``cores_per_worker`` = worker CPU time / busy time, 1.0 when each worker
+  uses one core; busy and idle seconds per worker; the tail between the
+  workers' last chunks; the client's seconds per chunk);
+* ``load_1min``: the load average before, between and after the runs.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import tempfile
 import time
@@ -79,12 +91,19 @@ def _timed(function):
     return value, time.perf_counter() - start
 
 
+def _load() -> float:
+    """The 1-minute load average (the machine is shared: every figure carries it)."""
+    return round(os.getloadavg()[0], 2)
+
+
 def _in_process(cases, threads: int):
     from airsusp.engine.batch import run_batch
 
     numba.set_num_threads(threads)
     try:
-        return _timed(lambda: run_batch(cases))
+        cpu = time.process_time()
+        states, seconds = _timed(lambda: run_batch(cases))
+        return states, seconds, time.process_time() - cpu
     finally:
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
 
@@ -98,8 +117,46 @@ def _dask(cases, workers: int):
         runner(cases[:workers])  # warm the workers (plugin) before the clock starts
         started = time.perf_counter() - start
         runner = DaskRunner(client, store=Path(tempfile.mkdtemp()) / "s.zarr")
+        clock = time.time()
+        cpu = time.process_time()
         states, seconds = _timed(lambda: runner(cases))
-    return states, seconds, runner.computed_chunks, started
+        where = _breakdown(runner.chunks, clock, seconds)
+        # This process: the client, and the local cluster's scheduler and nannies.
+        where["client_process_cpu_s"] = round(time.process_time() - cpu, 2)
+    return states, seconds, runner, started, where
+
+
+def _breakdown(chunks, clock: float, wall: float) -> dict:
+    """Where the wall time of a dask run went, from the chunks' own timestamps.
+
+    ``cores_per_worker``: CPU time over busy time of the worker processes
+    (1.0 = one core each, less when the machine is shared); ``busy``:
+    seconds a worker spent in chunks; ``idle``: the rest of the wall time on
+    each worker; of it ``gaps``: between two chunks of one worker (the pilot
+    round, dispatch), ``largest_gap``; ``tail``: between the workers' last
+    chunks; ``client``: the client's own time per chunk (fetching the
+    result, writing the store, gathering).
+    """
+    chunks = sorted((c for c in chunks if not c.from_store), key=lambda c: c.started)
+    workers = sorted({c.worker for c in chunks})
+    mine = {w: [c for c in chunks if c.worker == w] for w in workers}
+    busy = {w: sum(c.elapsed for c in mine[w]) for w in workers}
+    gaps = {w: np.array([b.started - a.finished
+                         for a, b in zip(mine[w][:-1], mine[w][1:], strict=True)])
+            for w in workers}
+    last = [max(c.finished for c in mine[w]) - clock for w in workers]
+    return {
+        "cores_per_worker": round(sum(c.cpu for c in chunks) / max(sum(busy.values()), 1e-9), 3),
+        "busy_s": [round(busy[w], 2) for w in workers],
+        "idle_s": [round(wall - busy[w], 2) for w in workers],
+        "gaps_s": [round(float(gaps[w].sum()), 3) for w in workers],
+        "largest_gap_s": round(max((float(g.max()) for g in gaps.values() if g.size),
+                                   default=0.0), 3),
+        "tail_s": round(max(last) - min(last), 2),
+        "first_chunk_start_s": round(chunks[0].started - clock, 3),
+        "client_s_per_chunk": round(sum(c.client for c in chunks) / len(chunks), 4),
+        "chunk_runs": [min(c.runs for c in chunks), max(c.runs for c in chunks)],
+    }
 
 
 def _same(a, b) -> bool:
@@ -113,25 +170,38 @@ def measure(name: str, cases) -> dict:
 
     print(f"{name}: {len(cases)} runs; warming up", file=sys.stderr)
     run_batch(cases[:4])
-    reference, one_thread = _in_process(cases, 1)
-    _, two_threads = _in_process(cases, 2)
-    print(f"{name}: in-process {one_thread:.2f} s (1 thread), {two_threads:.2f} s (2)",
-          file=sys.stderr)
-    states_1, dask_1, chunks_1, start_1 = _dask(cases, 1)
-    states_2, dask_2, chunks_2, start_2 = _dask(cases, 2)
+    load = [_load()]
+    reference, one_thread, cpu_1 = _in_process(cases, 1)
+    _, two_threads, cpu_2 = _in_process(cases, 2)
+    load.append(_load())
+    print(f"{name}: in-process {one_thread:.2f} s (1 thread), {two_threads:.2f} s (2); "
+          f"load {load}", file=sys.stderr)
+    states_1, dask_1, runner_1, start_1, where_1 = _dask(cases, 1)
+    load.append(_load())
+    states_2, dask_2, runner_2, start_2, where_2 = _dask(cases, 2)
+    load.append(_load())
+    chunks_1, chunks_2 = runner_1.computed_chunks, runner_2.computed_chunks
     print(f"{name}: dask {dask_1:.2f} s (1 worker, {chunks_1} chunks), "
-          f"{dask_2:.2f} s (2 workers, {chunks_2} chunks)", file=sys.stderr)
+          f"{dask_2:.2f} s (2 workers, {chunks_2} chunks); load {load}", file=sys.stderr)
+    busy_1 = sum(where_1["busy_s"])
     return {
         "workload": name, "runs": len(cases),
         "in_process_1_thread_s": round(one_thread, 3),
         "in_process_2_threads_s": round(two_threads, 3),
+        "in_process_cpu_1_thread_s": round(cpu_1, 3),
+        "in_process_cpu_2_threads_s": round(cpu_2, 3),
         "dask_1_worker_s": round(dask_1, 3), "dask_2_workers_s": round(dask_2, 3),
         "chunks_1_worker": chunks_1, "chunks_2_workers": chunks_2,
         "runs_per_chunk": round(len(cases) / max(chunks_2, 1), 1),
         "overhead_per_chunk_s": round((dask_1 - one_thread) / max(chunks_1, 1), 4),
+        "non_compute_per_chunk_1_worker_s": round((dask_1 - busy_1) / max(chunks_1, 1), 4),
         "scaling_efficiency_2_workers": round(dask_1 / (2.0 * dask_2), 3),
+        "efficiency_2_workers_vs_in_process_1_thread": round(one_thread / (2.0 * dask_2), 3),
+        "thread_efficiency_in_process": round(one_thread / (2.0 * two_threads), 3),
         "ratio_2_workers_vs_in_process_2_threads": round(dask_2 / two_threads, 3),
+        "dask_1_worker": where_1, "dask_2_workers": where_2,
         "cluster_start_s": round(max(start_1, start_2), 2),
+        "load_1min": load,
         "identical": _same(reference, states_1) and _same(reference, states_2),
     }
 

@@ -97,12 +97,25 @@ class ChunkStats:
         Time the worker spent on it [s].
     from_store : bool
         Whether it was read back from the store (computed by an earlier call).
+    cpu : float
+        CPU time of the worker process during the chunk, every thread [s]
+        (``cpu / elapsed`` is the cores it kept busy; NaN when read back).
+    started, finished : float
+        Wall-clock time (``time.time()``) on the worker when the chunk
+        started and finished [s] (NaN when read back).
+    client : float
+        Time the client spent on the finished chunk: fetching its result,
+        writing it to the store and gathering it [s].
     """
 
     worker: str
     runs: int
     elapsed: float
     from_store: bool = False
+    cpu: float = float("nan")
+    started: float = float("nan")
+    finished: float = float("nan")
+    client: float = 0.0
 
 
 def scheduler_from_environment() -> str | None:
@@ -192,6 +205,59 @@ def _warm_plugin():
                 compile_part(part)
 
     return AirsuspWarmUp()
+
+
+def numba_threads() -> int:
+    """numba threads a chunk uses on a worker: ``$NUMBA_NUM_THREADS`` there, else 1.
+
+    One numba thread per dask thread: a cluster is sized by its dask threads
+    (one per core), so a chunk must not use more cores than its slot. The
+    worker's environment variable is read when the chunk runs, not when
+    numba was imported: a worker process spawned from a script that imports
+    numba at the top imports numba before the nanny sets the worker's
+    environment, and numba's own default would then be every core
+    (measured: a "one-thread" worker ran its chunks on two cores,
+    docs/scaling.md). Never more than the worker's numba pool.
+    """
+    import numba
+
+    try:
+        wanted = int(os.environ.get("NUMBA_NUM_THREADS", "1"))
+    except ValueError:
+        wanted = 1
+    return max(1, min(wanted, numba.config.NUMBA_NUM_THREADS))
+
+
+def _on_worker(work: Callable, payload: Any) -> tuple:
+    """One chunk on a worker: ``work(payload)`` with :func:`numba_threads`, timed.
+
+    Returns ``work``'s ``(fields, errors, worker, seconds)`` followed by the
+    process CPU time of the chunk and its wall-clock start and end.
+    """
+    import numba
+
+    previous = numba.get_num_threads()
+    numba.set_num_threads(numba_threads())  # per calling thread: this task's
+    started = time.time()
+    cpu = time.process_time()
+    try:
+        fields, errors, worker, seconds = work(payload)
+    finally:
+        numba.set_num_threads(previous)
+    return fields, errors, worker, seconds, time.process_time() - cpu, started, time.time()
+
+
+def run_units(cases: Sequence[Case]) -> list[np.ndarray] | None:
+    """The groups of cases that must be computed in one chunk (None: every run alone).
+
+    The in-process engine computes each run from its own data only, so today
+    every run is its own unit. An engine whose runs depend on a neighbour
+    (a warm-start chain along one frequency line) returns its chains here:
+    a partition of ``range(len(cases))`` defined by the case list alone, and
+    the chunks are then made of whole units, so a distributed result stays
+    identical to the in-process one.
+    """
+    return None
 
 
 def _steady_chunk(payload: list[tuple], options: SteadyOptions, lines: int
@@ -355,7 +421,7 @@ class DaskRunner:
         payload = [(c.params, c.excitation, c.controller.name, c.model.name) for c in cases]
         fields, errors = self.map_runs(
             len(cases), functools.partial(_steady_chunk, options=options, lines=lines),
-            lambda indices: [payload[i] for i in indices], progress)
+            lambda indices: [payload[i] for i in indices], progress, units=run_units(cases))
         results = []
         for index, case in enumerate(cases):
             error = errors.get(index)
@@ -369,7 +435,8 @@ class DaskRunner:
         return results
 
     def map_runs(self, count: int, work: Callable, payload_of: Callable[[np.ndarray], Any],
-                 progress: Callable[[int], None] | None = None
+                 progress: Callable[[int], None] | None = None,
+                 units: Sequence[np.ndarray] | None = None
                  ) -> tuple[dict[str, np.ndarray], dict[int, Any]]:
         """Run ``count`` runs in chunks on the cluster (and the store); gather their fields.
 
@@ -385,6 +452,10 @@ class DaskRunner:
             The payload of a chunk from its run indices (what ``work`` gets).
         progress : callable, optional
             Called with the number of runs finished.
+        units : sequence of ndarray of int, optional
+            A partition of the runs into groups that a chunk never splits
+            (:func:`run_units`); default every run alone. A unit with any
+            run missing from the store is computed whole.
 
         Returns
         -------
@@ -410,12 +481,12 @@ class DaskRunner:
                                               record.elapsed, from_store=True))
             if progress is not None and gathered.done_count:
                 progress(gathered.done_count)
-        todo = gathered.missing()
-        if todo.size:
+        todo = _Units.of(count, units).missing(gathered.missing())
+        if todo.runs:
             self._compute(todo, work, payload_of, gathered, store, progress)
         return gathered.fields, gathered.errors
 
-    def _compute(self, todo: np.ndarray, work: Callable, payload_of: Callable,
+    def _compute(self, todo: _Units, work: Callable, payload_of: Callable,
                  gathered: _Gathered, store: Any,
                  progress: Callable[[int], None] | None) -> None:
         from distributed import as_completed
@@ -426,7 +497,8 @@ class DaskRunner:
         pending: dict[Any, np.ndarray] = {}
 
         def submit(indices: np.ndarray):
-            future = client.submit(work, payload_of(indices), retries=3, pure=False)
+            future = client.submit(_on_worker, work, payload_of(indices), retries=3,
+                                   pure=False)
             pending[future] = indices
             return future
 
@@ -435,14 +507,10 @@ class DaskRunner:
 
         remaining = todo
         if self.chunk_size is None:
-            # Pilot chunks, one per worker, a strided sample of the runs.
-            pilot_size = max(1, min(4, remaining.size // (4 * workers)))
-            step = max(1, remaining.size // (pilot_size * workers))
-            pilot = remaining[::step][:pilot_size * workers]
-            remaining = np.setdiff1d(remaining, pilot, assume_unique=True)
+            # Pilot chunks, one per worker, a strided sample of the units.
+            pilot, remaining = remaining.pilot(workers)
             cost = []
-            for future in as_completed([submit(part) for part in np.array_split(pilot, workers)
-                                        if part.size], loop=client.loop):
+            for future in as_completed([submit(part) for part in pilot], loop=client.loop):
                 collect(future)
                 stats = self.chunks[-1]
                 cost.append(stats.elapsed / max(stats.runs, 1))
@@ -452,10 +520,9 @@ class DaskRunner:
             write = float(np.median(self._write_seconds)) if self._write_seconds else 0.0
             size = int(max(self.target_seconds, 2.0 * workers * write) / per_run)
             smallest = max(1, math.ceil(_SHORTEST_CHUNK / per_run))
-            parts = _guided_chunks(remaining, max(1, size), smallest, workers)
+            parts = remaining.guided(max(1, size), smallest, workers)
         else:
-            step = math.ceil(remaining.size / self.chunk_size) if remaining.size else 1
-            parts = [remaining[j::step] for j in range(step)] if remaining.size else []
+            parts = remaining.strided(self.chunk_size)
         if parts:
             # A fresh iterator: an exhausted as_completed may miss futures added later.
             for future in as_completed([submit(part) for part in parts], loop=client.loop):
@@ -463,15 +530,19 @@ class DaskRunner:
 
     def _collect(self, future: Any, indices: np.ndarray, gathered: _Gathered, store: Any,
                  progress: Callable[[int], None] | None) -> None:
-        fields, chunk_errors, worker, elapsed = future.result()
+        start = time.perf_counter()
+        fields, chunk_errors, worker, elapsed, cpu, started, finished = future.result()
         by_index = {int(indices[k]): error for k, error in chunk_errors.items()}
         if store is not None:
-            start = time.perf_counter()
+            write = time.perf_counter()
             store.write_chunk(indices, fields, {k: str(v) for k, v in by_index.items()},
                               worker, elapsed)
-            self._write_seconds.append(time.perf_counter() - start)
+            self._write_seconds.append(time.perf_counter() - write)
         gathered.add(indices, fields, by_index)
-        self.chunks.append(ChunkStats(worker, int(indices.size), float(elapsed)))
+        self.chunks.append(ChunkStats(worker, int(indices.size), float(elapsed),
+                                      cpu=float(cpu), started=float(started),
+                                      finished=float(finished),
+                                      client=time.perf_counter() - start))
         if progress is not None:
             progress(int(indices.size))
 
@@ -480,26 +551,99 @@ class DaskRunner:
 _SHORTEST_CHUNK = 0.5
 
 
-def _guided_chunks(indices: np.ndarray, size: int, smallest: int, workers: int
-                   ) -> list[np.ndarray]:
-    """Chunks of decreasing size over a fixed shuffle of the runs (guided schedule).
+class _Units:
+    """Runs to compute, as units that a chunk never splits (:func:`run_units`).
 
-    Each chunk takes ``left / (2 workers)`` runs, at most ``size`` and at
-    least ``smallest``: long chunks first, short ones at the end, so that the
-    workers finish together although the runs' costs differ by orders of
-    magnitude. The shuffle (a fixed seed) makes every chunk a sample of the
-    whole study: the costly corners of a grid (switching laws at low
-    frequency) spread over the chunks. Results do not depend on it.
+    ``flat`` holds the runs unit after unit, ``ends`` where each unit ends in
+    it; every run alone is ``ends = 1, 2, ...``.
     """
-    order = np.random.default_rng(0).permutation(indices)
-    parts = []
-    start = 0
-    while start < order.size:
-        left = order.size - start
-        take = min(left, max(smallest, min(size, math.ceil(left / (2 * workers)))))
-        parts.append(np.sort(order[start:start + take]))
-        start += take
-    return parts
+
+    def __init__(self, flat: np.ndarray, ends: np.ndarray) -> None:
+        self.flat = np.asarray(flat, dtype=np.int64)
+        self.ends = np.asarray(ends, dtype=np.int64)
+
+    @classmethod
+    def of(cls, count: int, units: Sequence[np.ndarray] | None) -> _Units:
+        if units is None:
+            return cls(np.arange(count), np.arange(1, count + 1))
+        parts = [np.asarray(u, dtype=np.int64).ravel() for u in units]
+        parts = [u for u in parts if u.size]
+        flat = np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
+        if not np.array_equal(np.sort(flat), np.arange(count)):
+            raise ValueError(f"units are not a partition of the {count} runs")
+        return cls(flat, np.cumsum([u.size for u in parts]))
+
+    @property
+    def runs(self) -> int:
+        return int(self.flat.size)
+
+    def _starts(self) -> np.ndarray:
+        return np.concatenate([[0], self.ends[:-1]]).astype(np.int64)
+
+    def _take(self, chosen: np.ndarray) -> _Units:
+        """The units at positions ``chosen``, in that order."""
+        chosen = np.asarray(chosen, dtype=np.int64)
+        if self.flat.size == self.ends.size:  # every run alone: no Python loop
+            return _Units(self.flat[chosen], np.arange(1, chosen.size + 1))
+        starts = self._starts()
+        pieces = [self.flat[starts[u]:self.ends[u]] for u in chosen]
+        flat = np.concatenate(pieces) if pieces else np.zeros(0, dtype=np.int64)
+        return _Units(flat, np.cumsum([p.size for p in pieces], dtype=np.int64))
+
+    def missing(self, todo: np.ndarray) -> _Units:
+        """The units with at least one run in ``todo`` (each computed whole)."""
+        wanted = np.zeros(int(self.flat.max(initial=-1)) + 1, dtype=bool)
+        wanted[todo] = True
+        hit = np.logical_or.reduceat(wanted[self.flat], self._starts()) if self.runs else []
+        return self._take(np.flatnonzero(hit))
+
+    def pilot(self, workers: int) -> tuple[list[np.ndarray], _Units]:
+        """One small pilot chunk per worker (a strided sample of units), and the rest.
+
+        About 4 runs per worker (at least one unit), not more than a quarter
+        of the units.
+        """
+        count = self.ends.size
+        per_unit = self.runs / max(count, 1)
+        pilot_size = max(1, min(round(4 / per_unit), count // (4 * workers)))
+        step = max(1, count // (pilot_size * workers))
+        chosen = np.arange(0, count, step)[:pilot_size * workers]
+        rest = np.setdiff1d(np.arange(count), chosen, assume_unique=True)
+        parts = [self._take(part).flat for part in np.array_split(chosen, workers)
+                 if part.size]
+        return parts, self._take(rest)
+
+    def strided(self, size: int) -> list[np.ndarray]:
+        """Chunks of about ``size`` runs, unit ``j`` in chunk ``j mod chunks``."""
+        if not self.runs:
+            return []
+        count = math.ceil(self.runs / size)
+        order = np.arange(self.ends.size)
+        return [np.sort(self._take(order[j::count]).flat) for j in range(count)]
+
+    def guided(self, size: int, smallest: int, workers: int) -> list[np.ndarray]:
+        """Chunks of decreasing size over a fixed shuffle of the units (guided schedule).
+
+        Each chunk takes ``left / (2 workers)`` runs, at most ``size`` and at
+        least ``smallest`` (rounded up to whole units): long chunks first,
+        short ones at the end, so that the workers finish together although
+        the runs' costs differ by orders of magnitude. The shuffle (a fixed
+        seed) makes every chunk a sample of the whole study: the costly
+        corners of a grid (switching laws at low frequency) spread over the
+        chunks. Results do not depend on it.
+        """
+        shuffled = self._take(np.random.default_rng(0).permutation(self.ends.size))
+        total = shuffled.runs
+        parts = []
+        start = 0
+        while start < total:
+            left = total - start
+            take = min(left, max(smallest, min(size, math.ceil(left / (2 * workers)))))
+            # The first unit boundary at or after start + take.
+            end = int(shuffled.ends[np.searchsorted(shuffled.ends, start + take)])
+            parts.append(np.sort(shuffled.flat[start:end]))
+            start = end
+        return parts
 
 
 class _Gathered:
