@@ -4,6 +4,7 @@ Usage::
 
     python bench/distributed.py                  # both workloads
     python bench/distributed.py --large 4000     # a smaller "large" study
+    python bench/distributed.py --only overhead  # the engine's own cost per chunk
 
 Prints one JSON object per workload on stdout (progress on stderr)::
 
@@ -206,6 +207,39 @@ def measure(name: str, cases) -> dict:
     }
 
 
+def _empty_chunk(indices):
+    """A chunk that computes nothing: one result row per run (for the overhead)."""
+    return {"value": np.asarray(indices, dtype=float)[:, None]}, {}, "", 0.0
+
+
+def chunk_overhead(chunks: int = 200) -> dict:
+    """Seconds per chunk of the dask engine itself: empty chunks through one worker.
+
+    Every chunk is submitted at once, as in a study, so the figure is the
+    per-chunk cost of the pipeline (submit, schedule, run, fetch, store,
+    gather) at full rate, with the client's share of it.
+    """
+    from airsusp.engine.distributed import DaskRunner, cluster_client
+
+    figures = {"workload": "chunk_overhead", "chunks": chunks}
+    with cluster_client(workers=1) as client:
+        for label, store in (("no_store", None), ("store", True)):
+            runner = DaskRunner(client, chunk_size=1, record_failures=False,
+                                store=Path(tempfile.mkdtemp()) / "o.zarr" if store else None)
+            runner.map_runs(2, _empty_chunk, lambda indices: indices)  # the plugin, warm
+            runner.store = Path(tempfile.mkdtemp()) / "o.zarr" if store else None
+            cpu = time.process_time()
+            _, seconds = _timed(lambda r=runner: r.map_runs(chunks, _empty_chunk,
+                                                            lambda indices: indices))
+            figures[f"{label}_s_per_chunk"] = round(seconds / chunks, 5)
+            figures[f"{label}_client_s_per_chunk"] = round(
+                sum(c.client for c in runner.chunks) / chunks, 5)
+            figures[f"{label}_client_process_cpu_s_per_chunk"] = round(
+                (time.process_time() - cpu) / chunks, 5)
+    figures["load_1min"] = _load()
+    return figures
+
+
 def store_write(runs_per_chunk: int = 1000, chunks: int = 20) -> dict:
     """Seconds to write one chunk of steady-state results into a RunStore (client side)."""
     from airsusp.engine.distributed import _encode_states
@@ -228,14 +262,17 @@ def store_write(runs_per_chunk: int = 1000, chunks: int = 20) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--large", type=int, default=20_000, help="runs of the large study")
-    parser.add_argument("--only", choices=("paper", "large", "store"), default=None)
+    parser.add_argument("--only", choices=("paper", "large", "store", "overhead"),
+                        default=None)
     args = parser.parse_args()
     if args.only in (None, "paper"):
         print(json.dumps(measure("paper", _paper_cases())), flush=True)
     if args.only in (None, "large"):
         print(json.dumps(measure("large", _large_cases(args.large))), flush=True)
     if args.only in (None, "store"):
-        print(json.dumps(store_write()), flush=True)
+        print(json.dumps(store_write() | {"load_1min": _load()}), flush=True)
+    if args.only in (None, "overhead"):
+        print(json.dumps(chunk_overhead()), flush=True)
 
 
 if __name__ == "__main__":
