@@ -131,7 +131,10 @@ def _breakdown(chunks, clock: float, wall: float) -> dict:
     """Where the wall time of a dask run went, from the chunks' own timestamps.
 
     ``cores_per_worker``: CPU time over busy time of the worker processes
-    (1.0 = one core each, less when the machine is shared); ``busy``:
+    (1.0 = one core each, less when the machine is shared);
+    ``worker_utilisation``: busy time over workers x wall time (what the
+    schedule loses: the pilot round, dispatch, the tail, the client's serial
+    work at the end; the machine's own slow-down is not in it); ``busy``:
     seconds a worker spent in chunks; ``idle``: the rest of the wall time on
     each worker; of it ``gaps``: between two chunks of one worker (the pilot
     round, dispatch), ``largest_gap``; ``tail``: between the workers' last
@@ -148,6 +151,7 @@ def _breakdown(chunks, clock: float, wall: float) -> dict:
     last = [max(c.finished for c in mine[w]) - clock for w in workers]
     return {
         "cores_per_worker": round(sum(c.cpu for c in chunks) / max(sum(busy.values()), 1e-9), 3),
+        "worker_utilisation": round(sum(busy.values()) / (len(workers) * wall), 3),
         "busy_s": [round(busy[w], 2) for w in workers],
         "idle_s": [round(wall - busy[w], 2) for w in workers],
         "gaps_s": [round(float(gaps[w].sum()), 3) for w in workers],

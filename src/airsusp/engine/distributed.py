@@ -61,6 +61,20 @@ SCHEDULER_VARIABLE = "AIRSUSP_SCHEDULER"
 CONNECT_TIMEOUT = 10.0
 #: Most state components a run carries (the largest model plus a lagging valve).
 _STATE_PAD = 16
+#: dask settings of a local cluster (``--workers N``). Besides the retries,
+#: the background work of dask's processes is cut: on a machine whose cores
+#: are all workers it is taken from the chunks (measured, 2 idle workers on
+#: 2 cores: 11 % of a core by default, 2.5 % with these; docs/scaling.md).
+#: The statistical profiler samples every worker thread every 10 ms (and a
+#: chunk is one compiled call it cannot see into); the 20 ms event-loop tick
+#: and the 0.5 s system monitor only feed diagnostics.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.scheduler.allowed-failures": 5,
+    "distributed.worker.daemon": False,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+}
 
 
 @dataclass(frozen=True)
@@ -175,8 +189,7 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
         return
     if not (isinstance(workers, int) and not isinstance(workers, bool) and workers >= 1):
         raise ParameterError("workers", workers, "an integer >= 1")
-    with dask.config.set({"distributed.scheduler.allowed-failures": 5,
-                          "distributed.worker.daemon": False}):
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                dashboard_address=":0", env={"NUMBA_NUM_THREADS": "1"},
                                silence_logs=50)
