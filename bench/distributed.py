@@ -244,6 +244,59 @@ def chunk_overhead(chunks: int = 200) -> dict:
     return figures
 
 
+def client_side(runs: int = 20_000) -> dict:
+    """The client's own seconds and bytes per run of a design-grid sweep.
+
+    ``airsusp.sweep`` of a 10 x 10 x 5 x 2-law x ``runs / 1000`` frequency
+    grid with an engine that returns at once: building the cases, and
+    labelling the results into the Dataset; then decoding gathered result
+    fields into steady states (the dask engine's last step) and the memory
+    a run holds in the client (its case, its gathered fields, its state).
+    """
+    import tracemalloc
+
+    import airsusp
+    from airsusp.engine.cases import SteadyState
+    from airsusp.engine.distributed import _decode_state, _encode_states, _Gathered
+    from airsusp.studies.runner import run_studies, study_cases
+
+    points = max(1, runs // 1000)
+    axes = (airsusp.SweepAxis("spring_stiffness", tuple(np.linspace(45e3, 135e3, 10))),
+            airsusp.SweepAxis("damping", tuple(np.linspace(2.5e3, 10e3, 10))),
+            airsusp.SweepAxis("pressure", (4e5, 5e5, 6e5, 7e5, 8e5)))
+    study = airsusp.Study("grid", axes=axes, controller=("fixed", "direct"),
+                          frequency=tuple(np.geomspace(0.5, 30.0, points)), multisine=False)
+    (cases, _), build = _timed(lambda: study_cases(study))
+    count = len(cases)
+    one = SteadyState(np.array([1.0]), np.array([1 + 1j]), np.array([1 + 0j]), 1, 1.0,
+                      np.zeros(6), 0.0)
+
+    def free(batch, options=None, progress=None):
+        return [one] * len(batch)
+
+    run_studies([study], free)  # imports (xarray and friends) once
+    _, sweep = _timed(lambda: run_studies([study], free))
+    fields = _encode_states([one] * count, 1)
+    _, decode = _timed(lambda: [_decode_state(fields, i) for i in range(count)])
+    tracemalloc.start()  # memory only: tracing slows everything down
+    gathered = _Gathered(count)
+    gathered.add(np.arange(count), fields, {})
+    held = tracemalloc.get_traced_memory()[0]
+    states = [_decode_state(gathered.fields, i) for i in range(count)]
+    decoded = tracemalloc.get_traced_memory()[0] - held
+    again = study_cases(study)
+    case_bytes = tracemalloc.get_traced_memory()[0] - held - decoded
+    tracemalloc.stop()
+    del states, again
+    return {"workload": "client_side", "runs": count,
+            "build_cases_us_per_run": round(build / count * 1e6, 1),
+            "sweep_without_engine_us_per_run": round(sweep / count * 1e6, 1),
+            "decode_us_per_run": round(decode / count * 1e6, 1),
+            "bytes_per_run": {"case": round(case_bytes / count), "fields": round(held / count),
+                              "state": round(decoded / count)},
+            "load_1min": _load()}
+
+
 def store_write(runs_per_chunk: int = 1000, chunks: int = 20) -> dict:
     """Seconds to write one chunk of steady-state results into a RunStore (client side)."""
     from airsusp.engine.distributed import _encode_states
@@ -266,7 +319,7 @@ def store_write(runs_per_chunk: int = 1000, chunks: int = 20) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--large", type=int, default=20_000, help="runs of the large study")
-    parser.add_argument("--only", choices=("paper", "large", "store", "overhead"),
+    parser.add_argument("--only", choices=("paper", "large", "store", "overhead", "client"),
                         default=None)
     args = parser.parse_args()
     if args.only in (None, "paper"):
@@ -277,6 +330,8 @@ def main() -> None:
         print(json.dumps(store_write() | {"load_1min": _load()}), flush=True)
     if args.only in (None, "overhead"):
         print(json.dumps(chunk_overhead()), flush=True)
+    if args.only in (None, "client"):
+        print(json.dumps(client_side()), flush=True)
 
 
 if __name__ == "__main__":

@@ -8,13 +8,17 @@ it: a distributed sweep equals the in-process one bit for bit.
 
 * **Chunk size** from a measured per-run cost: one small pilot chunk per
   worker first (a strided sample of the runs), then chunks of
-  at most ``max(target_seconds, 2 workers t_write) / cost`` runs
-  (``t_write`` the measured time the client takes to store one chunk, so
-  that the writes keep up with many workers), in a guided schedule: each
+  at most ``max(target_seconds, 2 workers t_client) / cost`` runs
+  (``t_client`` the measured time the client spends on one finished chunk:
+  fetching, storing and gathering it, so that the client keeps up with
+  many workers), in a guided schedule: each
   chunk takes ``left / (2 workers)`` runs within that cap and at least
   half a second's worth, so long chunks go first and short ones last and
   the workers finish together. Chunks sample the runs of a fixed shuffle,
-  so that the costly corners of a grid spread over them.
+  so that the costly corners of a grid spread over them, and are made of
+  whole units (:func:`run_units`: runs that must share a chunk).
+* **One core per dask thread**: a chunk runs numba on
+  :func:`numba_threads` threads (``$NUMBA_NUM_THREADS`` of the worker, else 1).
 * **Warm workers**: a worker plugin compiles (or loads from the kernel
   cache) the batch engine when a worker starts, before its first chunk:
   once per worker, not once per chunk; a worker that restarts does it again.
@@ -481,7 +485,6 @@ class DaskRunner:
 
         self.failures = []
         self.chunks = []
-        self._write_seconds: list[float] = []
         gathered = _Gathered(count)
         store = None
         if self.store is not None:
@@ -523,15 +526,18 @@ class DaskRunner:
             # Pilot chunks, one per worker, a strided sample of the units.
             pilot, remaining = remaining.pilot(workers)
             cost = []
+            own = []
             for future in as_completed([submit(part) for part in pilot], loop=client.loop):
                 collect(future)
                 stats = self.chunks[-1]
                 cost.append(stats.elapsed / max(stats.runs, 1))
+                own.append(stats.client)
             per_run = max(float(np.median(cost)) if cost else 1e-3, 1e-5)
-            # The client writes every chunk itself: with many workers chunks
-            # must be long enough that the writes keep up (docs/scaling.md).
-            write = float(np.median(self._write_seconds)) if self._write_seconds else 0.0
-            size = int(max(self.target_seconds, 2.0 * workers * write) / per_run)
+            # The client fetches, writes and gathers every chunk itself: with
+            # many workers chunks must be long enough that it keeps up, at most
+            # half busy (docs/scaling.md).
+            size = int(max(self.target_seconds, 2.0 * workers * float(np.median(own)))
+                       / per_run) if own else int(self.target_seconds / per_run)
             smallest = max(1, math.ceil(_SHORTEST_CHUNK / per_run))
             parts = remaining.guided(max(1, size), smallest, workers)
         else:
@@ -547,10 +553,8 @@ class DaskRunner:
         fields, chunk_errors, worker, elapsed, cpu, started, finished = future.result()
         by_index = {int(indices[k]): error for k, error in chunk_errors.items()}
         if store is not None:
-            write = time.perf_counter()
             store.write_chunk(indices, fields, {k: str(v) for k, v in by_index.items()},
                               worker, elapsed)
-            self._write_seconds.append(time.perf_counter() - write)
         gathered.add(indices, fields, by_index)
         self.chunks.append(ChunkStats(worker, int(indices.size), float(elapsed),
                                       cpu=float(cpu), started=float(started),
