@@ -2,9 +2,12 @@
 
 Usage::
 
-    python bench/distributed.py                  # both workloads
+    python bench/distributed.py                  # everything below
+    python bench/distributed.py --only large     # the 20,000-run study (issue 13's target)
     python bench/distributed.py --large 4000     # a smaller "large" study
     python bench/distributed.py --only overhead  # the engine's own cost per chunk
+    python bench/distributed.py --only client    # the client's own cost per run
+    python bench/distributed.py --only store     # one store write
 
 Prints one JSON object per workload on stdout (progress on stderr)::
 
@@ -13,7 +16,9 @@ Prints one JSON object per workload on stdout (progress on stderr)::
      "dask_1_worker_s": ..., "dask_2_workers_s": ...,
      "chunks_1_worker": ..., "chunks_2_workers": ..., "runs_per_chunk": ...,
      "overhead_per_chunk_s": ..., "scaling_efficiency_2_workers": ...,
-     "cluster_start_s": ..., "identical": true}
+     "efficiency_2_workers_vs_in_process_1_thread": ...,
+     "dask_1_worker": {...breakdown...}, "dask_2_workers": {...},
+     "cluster_start_s": ..., "load_1min": [...], "identical": true}
 
 Workloads: ``paper`` — every run of ``airsusp reproduce`` (the paper's
 studies at 100 points); ``large`` — a design grid of stiffness x damping x
@@ -33,8 +38,9 @@ this one process, so the ratios compare like with like.
   engine's own 2-thread efficiency on this machine at this time;
 * ``dask_1_worker`` / ``dask_2_workers``: where the time went
   (``cores_per_worker`` = worker CPU time / busy time, 1.0 when each worker
-  uses one core; busy and idle seconds per worker; the tail between the
-  workers' last chunks; the client's seconds per chunk);
+  uses one core; ``worker_utilisation`` = busy time / (workers x wall);
+  busy, idle and gap seconds per worker; the tail between the workers'
+  last chunks; the client's seconds per chunk and its process's CPU time);
 * ``load_1min``: the load average before, between and after the runs.
 """
 
