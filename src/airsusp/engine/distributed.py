@@ -264,15 +264,28 @@ def _on_worker(work: Callable, payload: Any) -> tuple:
     return fields, errors, worker, seconds, time.process_time() - cpu, started, time.time()
 
 
-def run_units(cases: Sequence[Case]) -> list[np.ndarray] | None:
+def run_units(cases: Sequence[Case], options: SteadyOptions | None = None
+              ) -> list[np.ndarray] | None:
     """The groups of cases that must be computed in one chunk (None: every run alone).
 
     The in-process engine computes each run from its own data only, so today
     every run is its own unit. An engine whose runs depend on a neighbour
     (a warm-start chain along one frequency line) returns its chains here:
-    a partition of ``range(len(cases))`` defined by the case list alone, and
-    the chunks are then made of whole units, so a distributed result stays
-    identical to the in-process one.
+    a partition of ``range(len(cases))`` defined by the case list (and the
+    options) alone, and the chunks are then made of whole units, so a
+    distributed result stays identical to the in-process one.
+
+    Parameters
+    ----------
+    cases : sequence of Case
+        The runs of the study [-].
+    options : SteadyOptions, optional
+        The steady-state options the chunks run with.
+
+    Returns
+    -------
+    list of ndarray of int, or None
+        Indices into ``cases``, one array per unit; None: every run alone.
     """
     return None
 
@@ -292,14 +305,24 @@ def _steady_chunk(payload: list[tuple], options: SteadyOptions, lines: int
     try:
         states: list[SteadyState | None] = list(run_batch(cases, options))
     except PhysicalRangeError:
-        # The batch names only its first failure: solve each run on its own.
-        states = []
-        for position, case in enumerate(cases):
+        # The batch names only its first failure: solve each unit (run_units:
+        # the chunk holds whole units) on its own, then each run of a unit
+        # that fails, so that the units without a failure keep their numbers.
+        states = [None] * len(cases)
+        units = run_units(cases, options) or [np.array([i]) for i in range(len(cases))]
+        for unit in units:
             try:
-                states.append(run_batch([case], options)[0])
-            except PhysicalRangeError as exc:
-                states.append(None)
-                errors[position] = exc
+                solved = run_batch([cases[i] for i in unit], options)
+            except PhysicalRangeError:
+                solved = []
+                for i in unit:
+                    try:
+                        solved.append(run_batch([cases[i]], options)[0])
+                    except PhysicalRangeError as exc:
+                        solved.append(None)
+                        errors[int(i)] = exc
+            for i, state in zip(unit, solved, strict=True):
+                states[int(i)] = state
     fields = _encode_states(states, lines)
     try:
         from distributed import get_worker
@@ -438,7 +461,8 @@ class DaskRunner:
         payload = [(c.params, c.excitation, c.controller.name, c.model.name) for c in cases]
         fields, errors = self.map_runs(
             len(cases), functools.partial(_steady_chunk, options=options, lines=lines),
-            lambda indices: [payload[i] for i in indices], progress, units=run_units(cases))
+            lambda indices: [payload[i] for i in indices], progress,
+            units=run_units(cases, options))
         results = []
         for index, case in enumerate(cases):
             error = errors.get(index)
