@@ -76,7 +76,7 @@ _CONVERGED = 0
 _DIVERGED = 1
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _lu_factor(a, pivots):
     """LU factorisation with partial pivoting in place; False if singular."""
     n = a.shape[0]
@@ -100,7 +100,7 @@ def _lu_factor(a, pivots):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _lu_solve(lu, pivots, b):
     """Solve with the factors of :func:`_lu_factor`, in place of b."""
     n = b.shape[0]
@@ -120,7 +120,7 @@ def _lu_solve(lu, pivots, b):
         b[i] = acc / lu[i, i]
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _jacobian(problem, t, y, f0, mode, atol, jac, probe, fprobe):
     """Forward-difference df/dy at (t, y); returns a status."""
     n = y.shape[0]
@@ -139,7 +139,7 @@ def _jacobian(problem, t, y, f0, mode, atol, jac, probe, fprobe):
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _factorise(jac, h, lu_real, pivots_real, lu_pair, pivots_pair):
     """LU of (MU_REAL/h I - J) and of (MU_COMPLEX/h I - J); False if singular.
 
@@ -167,7 +167,7 @@ def _factorise(jac, h, lu_real, pivots_real, lu_pair, pivots_pair):
     return _lu_factor(lu_pair, pivots_pair)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _scaled_rms(v, weights):
     """Root mean square of v / weights (per state) over all its entries [-]."""
     rows, n = v.shape
@@ -178,7 +178,7 @@ def _scaled_rms(v, weights):
     return math.sqrt(total / (rows * n))
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _newton(problem, t, y, h, Z, W, F, dW, weights, lu_real, pivots_real, lu_pair,
             pivots_pair, mode, eta, stage, rhs_real, rhs_pair, counters):
     """Simplified Newton iteration on the collocation equations from the guess Z.
@@ -239,7 +239,7 @@ def _newton(problem, t, y, h, Z, W, F, dW, weights, lu_real, pivots_real, lu_pai
     return _DIVERGED, _NEWTON_MAXITER, rate, eta, 0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _polynomial(Z, D):
     """The collocation polynomial as powers of theta: D = (Z^T P)^T, D[3] = 0.
 
@@ -253,7 +253,7 @@ def _polynomial(Z, D):
         D[3, i] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _guess(y_old, D, h_old, t_old, t, h, y, Z):
     """Stage increments predicted by the last step's polynomial (zero if none)."""
     n = y.shape[0]
@@ -267,7 +267,7 @@ def _guess(y_old, D, h_old, t_old, t, h, y, Z):
                 Z[s, i] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _predict(h, h_old, err, err_old):
     """Step factor from the error (Gustafsson's predictive controller, HW IV.8 (8.25))."""
     if err == 0.0:

@@ -202,7 +202,7 @@ def chamber_masses(problem, t, x):
     return out[:m].copy()
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _invariant_values(problem, kind, t, x, out):
     """Values of the conserved quantities at (t, x); returns how many there are."""
     return model_invariants(problem[0], kind, problem[2], problem[3], problem[4], problem[5],
@@ -380,7 +380,7 @@ def spectral_radius(jacobian, rows, m):
     return math.exp(total)
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _period_map(problem, switching, advance, x, signs, t0, span, atol, h_max, h0, out,
                 signs_out, K, work, counters, violation, max_steps, no_times, no_samples):
     """x -> state after ``span`` seconds from (t0, x) with the given factor signs."""
@@ -404,7 +404,7 @@ def _signs_differ(a, b):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _max_abs(v):
     worst = 0.0
     for i in range(v.shape[0]):
@@ -414,7 +414,7 @@ def _max_abs(v):
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _scaled_distance(a, b, scale):
     worst = 0.0
     for i in range(a.shape[0]):
@@ -607,7 +607,7 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
     return _SHOT_STABLE, radius, simulated, 0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _envelope(boundaries, last, k, window, scale):
     """Largest scaled |x_i - x_{i-k}| for i in (last - window, last]."""
     worst = 0.0
@@ -620,7 +620,7 @@ def _envelope(boundaries, last, k, window, scale):
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _periods_to_pass(distance, rate, k, window, accept):
     """Periods after which the reference test would pass on a run contracting at ``rate``.
 
@@ -705,7 +705,7 @@ def _extrapolate(boundaries, last, q, scale, out):
     return residual, last, last / previous if previous > 0.0 else np.inf
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _record_result(result_ints, result_floats, final_state, state, multiple, method,
                    evaluations, simulated, switches_per_period, radius):
     """Write one run's outcome (the kernel's result arrays, one row each)."""
@@ -762,7 +762,7 @@ def _orbit(problem, switching, advance, x_star, signs, k, t_start, period, spp, 
     return k, switches, 0
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _record_period(ring, slot, spp, y, ring_low, ring_high, stored, reference_scale,
                    error_scale, integrator_tol, scale, atol):
     """Range of each state over the period just stored; oscillation scale and error weights.
@@ -812,7 +812,7 @@ def _prediction_mismatch(jac, error, maps, y, x_star, scale):
     return mismatch
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _shooting_candidate(boundaries, j, attempts, next_try, max_multiple, min_window,
                         min_periods, cost, period, settle_guess, scale, level, lost):
     """The period multiple worth a Newton shot at boundary j, 0 if none.
@@ -847,7 +847,7 @@ def _shooting_candidate(boundaries, j, attempts, next_try, max_multiple, min_win
     return 0
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _hopeless(boundaries, j, max_multiple, exit_window, scale, level, period, max_time):
     """Whether no lag contracts fast enough to pass the reference test before max_time."""
     for k in range(1, max_multiple + 1):

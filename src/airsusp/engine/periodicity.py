@@ -25,7 +25,7 @@ from numba import njit
 __all__ = ["detect_period_multiple", "fourier_coefficient"]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _scaled_distance(a, b, scale):
     worst = 0.0
     for i in range(a.shape[0]):
@@ -35,7 +35,7 @@ def _scaled_distance(a, b, scale):
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _envelope(boundaries, last, k, window, scale):
     """Largest scaled |x_i - x_{i-k}| for i in (last - window, last]."""
     worst = 0.0
@@ -46,7 +46,7 @@ def _envelope(boundaries, last, k, window, scale):
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def detect_period_multiple(boundaries, count, scale, tolerance, max_multiple, min_window):
     """Smallest k <= max_multiple for which the boundary states have converged.
 
@@ -98,7 +98,7 @@ def detect_period_multiple(boundaries, count, scale, tolerance, max_multiple, mi
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _shorter_lags_still_decay(boundaries, last, k, window, scale):
     """Whether the envelope of the lag-m differences still shrinks for some m < k."""
     for m in range(1, k):
@@ -109,7 +109,7 @@ def _shorter_lags_still_decay(boundaries, last, k, window, scale):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def fourier_coefficient(values, times, frequency):
     """Complex amplitude c of ``values ~ Re(c e^{i 2 pi f t})`` over whole periods.
 
