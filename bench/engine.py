@@ -7,13 +7,21 @@ Usage::
                                       # empty numba cache (the first compile)
     python bench/engine.py --threads 1
     python bench/engine.py --ablation # also Dormand-Prince alone, same process
+    python bench/engine.py --cold-baseline  # also every case from rest (no warm
+                                      # start), same process, and the ratio
+    python bench/engine.py --no-warm-start  # the workload from rest only
 
 Prints one JSON object on stdout (progress on stderr)::
 
     {"workload": "paper", "runs": N, "wall_s": ..., "compile_s": ...,
      "runs_per_s": ..., "reference_runs": M, "reference_wall_s": ...,
      "speedup_vs_reference": ..., "max_rel_diff_vs_reference": ...,
-     "peak_rss_mb": ...}
+     "peak_rss_mb": ..., "warm_start": true, "cpu_s": ..., "evaluations": ...}
+
+(``cpu_s``: the process's CPU time over the timed batch, all threads;
+``--cold-baseline`` adds ``cold_wall_s``, ``cold_cpu_s``, ``cold_evaluations``,
+``cold_over_warm`` (wall), ``cold_over_warm_cpu``, ``max_rel_diff_warm_vs_cold``
+and ``period_multiples_differ``.)
 
 Workload ("paper", until the reproduction study lands): 20 parameter sets
 mixing the paper's five studies (spring stiffness, damping, static pressure,
@@ -39,7 +47,7 @@ import time
 
 import numpy as np
 
-from airsusp.engine.cases import Case, SteadyOptions
+from airsusp.engine.cases import Case
 from airsusp.excitation import Sine
 from airsusp.params import load_preset
 
@@ -115,6 +123,11 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=None, help="numba threads")
     parser.add_argument("--no-reference", action="store_true",
                         help="skip the reference subset")
+    parser.add_argument("--no-warm-start", action="store_true",
+                        help="start every case from rest (BatchOptions(warm_start=False))")
+    parser.add_argument("--cold-baseline", action="store_true",
+                        help="also run the workload from rest in this process and print "
+                             "the ratios")
     parser.add_argument("--ablation", action="store_true",
                         help="also run the workload with Dormand-Prince alone (no Radau "
                              "IIA) and print its wall time and the ratio")
@@ -122,13 +135,13 @@ def main() -> None:
 
     import numba
 
-    from airsusp.engine.batch import BatchOptions, run_batch
+    from airsusp.engine.batch import BatchOptions, run_batch, solve_batch
     from airsusp.engine.reference import steady_state_reference
 
     if args.threads:
         numba.set_num_threads(args.threads)
     cases = paper_cases()
-    options = SteadyOptions()
+    options = BatchOptions(warm_start=not args.no_warm_start)
 
     start = time.perf_counter()
     run_batch(cases[:1], options)
@@ -138,10 +151,12 @@ def main() -> None:
     _log(f"compile/load {compile_s:.2f} s; {len(cases)} runs on "
          f"{numba.get_num_threads()} threads ...")
 
-    start = time.perf_counter()
-    states = run_batch(cases, options)
+    start, cpu = time.perf_counter(), time.process_time()
+    run = solve_batch(cases, options)
     wall_s = time.perf_counter() - start
-    _log(f"batch {wall_s:.2f} s")
+    cpu_s = time.process_time() - cpu
+    states = run.states
+    _log(f"batch {wall_s:.2f} s (CPU {cpu_s:.2f} s, load {os.getloadavg()[0]:.1f})")
 
     reference_runs = 0
     reference_wall_s = 0.0
@@ -173,11 +188,36 @@ def main() -> None:
         "speedup_vs_reference": round(speedup, 1) if speedup else None,
         "max_rel_diff_vs_reference": float(f"{worst:.3g}"),
         "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1),
+        "warm_start": options.warm_start,
+        "cpu_s": round(cpu_s, 3),
+        "evaluations": int(run.evaluations.sum()),
+        "load_average": round(os.getloadavg()[0], 2),
     }
+    if args.cold_baseline:
+        start, cpu = time.perf_counter(), time.process_time()
+        cold = solve_batch(cases, BatchOptions(warm_start=False))
+        cold_s = time.perf_counter() - start
+        cold_cpu = time.process_time() - cpu
+        _log(f"from rest {cold_s:.2f} s (CPU {cold_cpu:.2f} s)")
+        h_warm = np.array([s.transmissibility[0] for s in states])
+        h_cold = np.array([s.transmissibility[0] for s in cold.states])
+        k_warm = np.array([s.period_multiple or 0 for s in states])
+        k_cold = np.array([s.period_multiple or 0 for s in cold.states])
+        both = (k_warm > 0) & (k_cold > 0)
+        worst_warm = float(np.max(np.abs(h_warm[both] / h_cold[both] - 1.0)))
+        result.update({
+            "cold_wall_s": round(cold_s, 4),
+            "cold_cpu_s": round(cold_cpu, 3),
+            "cold_evaluations": int(cold.evaluations.sum()),
+            "cold_over_warm": round(cold_s / wall_s, 3),
+            "cold_over_warm_cpu": round(cold_cpu / cpu_s, 3),
+            "max_rel_diff_warm_vs_cold": float(f"{worst_warm:.3g}"),
+            "period_multiples_differ": int(np.count_nonzero(k_warm != k_cold)),
+        })
     if args.ablation:
         # The same workload, same process, with the stiff method never chosen.
         start = time.perf_counter()
-        run_batch(cases, BatchOptions(stiff_trial=10**9))
+        run_batch(cases, BatchOptions(stiff_trial=10**9, warm_start=options.warm_start))
         explicit_s = time.perf_counter() - start
         _log(f"Dormand-Prince alone {explicit_s:.2f} s")
         result["explicit_only_wall_s"] = round(explicit_s, 4)

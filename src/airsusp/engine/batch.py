@@ -42,6 +42,7 @@ from airsusp.engine import batch_steady as S
 from airsusp.engine.batch_integrator import ADVANCE_TYPE, advance, make_problem
 from airsusp.engine.batch_radau import advance_radau
 from airsusp.engine.cases import Case, SteadyOptions, SteadyState
+from airsusp.engine.chains import warm_start_chains
 from airsusp.engine.reference import state_scales
 from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.models.registry import MAX_PACKED, MAX_STATES, MAX_TRACKS, MODELS
@@ -95,6 +96,12 @@ class BatchOptions(SteadyOptions):
         a sine has one cycle per period), the first period is integrated
         with Radau IIA instead, and the cheaper of the two per unit time
         integrates the rest of the run [-].
+    warm_start : bool
+        Run the stepped-sine lines of a batch as chains
+        (:func:`~airsusp.engine.chains.warm_start_chains`): each case first
+        tries Newton shooting from its lower neighbour's orbit and Jacobian,
+        and falls back to the cold start (from the static equilibrium) when
+        that finds no stable period-1 orbit. False: every case starts cold.
     """
 
     integrator_tolerance: float = 1e-7
@@ -105,6 +112,7 @@ class BatchOptions(SteadyOptions):
     max_steps: int = 5_000_000
     noise_factor: float = 100.0
     stiff_trial: int = 3000
+    warm_start: bool = True
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -162,7 +170,8 @@ class BatchRun:
         How each was found: 0 not periodic at max_time, 1 settled, 2 Newton
         shooting, 3 not periodic (early exit), 4 extrapolated boundary states,
         5 solved by the reference engine (an on/off valve with delay or dwell:
-        :func:`valve_has_memory`).
+        :func:`valve_has_memory`), 6 Newton shooting warm-started from the
+        previous case of its chain (``BatchOptions.warm_start``).
     evaluations : ndarray of int
         Right-hand-side evaluations of each run [-].
     spectral_radius : ndarray
@@ -331,13 +340,17 @@ def _pack(cases: Sequence[Case], options: SteadyOptions) -> _Packed:
     return packed
 
 
-def _solve_one(i, explicit, stiff, steady_state_function, models, laws, switching, n_states,
-               velocity_index, pressure_index, params, geometry_offsets, heights, volumes, areas,
-               extrapolate, kinds, excitation_counts, excitation, periods, line_counts, lines,
-               samples_per_period, initial, error_scales, reference_scales, invariant_kinds,
-               tracks, outputs, rates, settings, response, forcing, final_state, result_floats,
-               result_ints, violation):
-    """Unpack run ``i`` from the batch arrays and find its steady state (compiled)."""
+def _solve_one(i, previous, explicit, stiff, steady_state_function, models, laws, switching,
+               n_states, velocity_index, pressure_index, params, geometry_offsets, heights,
+               volumes, areas, extrapolate, kinds, excitation_counts, excitation, periods,
+               line_counts, lines, samples_per_period, initial, error_scales, reference_scales,
+               invariant_kinds, tracks, outputs, rates, settings, response, forcing, final_state,
+               result_floats, result_ints, violation, seeds):
+    """Unpack run ``i`` from the batch arrays and find its steady state (compiled).
+
+    ``previous``: the run before it in its chain, whose seed row it starts
+    from (-1: none, a cold start).
+    """
     n = n_states[i]
     g0 = geometry_offsets[i]
     g1 = geometry_offsets[i + 1]
@@ -350,28 +363,32 @@ def _solve_one(i, explicit, stiff, steady_state_function, models, laws, switchin
                            velocity_index[i], pressure_index[i], tracks[i], outputs[i],
                            rates[i])
     lines_i = line_counts[i]
+    seed_in = seeds[previous].copy() if previous >= 0 else np.zeros(seeds.shape[1])
     steady_state_function(problem, switching[i], explicit, stiff, initial[i, :n].copy(),
                           periods[i], lines[i, :lines_i], samples_per_period[i],
                           error_scales[i, :n], reference_scales[i, :n], invariant_kinds[i],
                           settings, response[i, :lines_i], forcing[i, :lines_i],
                           final_state[i, :n], result_floats[i], result_ints[i],
-                          violation[i, :n + 1])
+                          violation[i, :n + 1], seed_in, seeds[i])
 
 
-def _kernel(indices, solve, explicit, stiff, steady_state_function, models, laws, switching,
-            n_states, velocity_index, pressure_index, params, geometry_offsets, heights, volumes,
-            areas, extrapolate, kinds, excitation_counts, excitation, periods, line_counts, lines,
-            samples_per_period, initial, error_scales, reference_scales, invariant_kinds, tracks,
-            outputs, rates, settings, response, forcing, final_state, result_floats, result_ints,
-            violation):
-    """Every run of ``indices`` on its own thread (numba prange)."""
-    for q in prange(indices.shape[0]):
-        solve(indices[q], explicit, stiff, steady_state_function, models, laws, switching,
-              n_states, velocity_index, pressure_index, params, geometry_offsets, heights, volumes,
-              areas, extrapolate, kinds, excitation_counts, excitation, periods, line_counts,
-              lines, samples_per_period, initial, error_scales, reference_scales, invariant_kinds,
-              tracks, outputs, rates, settings, response, forcing, final_state, result_floats,
-              result_ints, violation)
+def _kernel(starts, indices, solve, explicit, stiff, steady_state_function, models, laws,
+            switching, n_states, velocity_index, pressure_index, params, geometry_offsets, heights,
+            volumes, areas, extrapolate, kinds, excitation_counts, excitation, periods,
+            line_counts, lines, samples_per_period, initial, error_scales, reference_scales,
+            invariant_kinds, tracks, outputs, rates, settings, response, forcing, final_state,
+            result_floats, result_ints, violation, seeds):
+    """Every chain ``indices[starts[q]:starts[q + 1]]`` on its own thread (numba prange),
+    its runs in order."""
+    for q in prange(starts.shape[0] - 1):
+        for r in range(starts[q], starts[q + 1]):
+            previous = indices[r - 1] if r > starts[q] else -1
+            solve(indices[r], previous, explicit, stiff, steady_state_function, models, laws,
+                  switching, n_states, velocity_index, pressure_index, params, geometry_offsets,
+                  heights, volumes, areas, extrapolate, kinds, excitation_counts, excitation,
+                  periods, line_counts, lines, samples_per_period, initial, error_scales,
+                  reference_scales, invariant_kinds, tracks, outputs, rates, settings, response,
+                  forcing, final_state, result_floats, result_ints, violation, seeds)
 
 
 def _array_types() -> tuple:
@@ -382,7 +399,7 @@ def _array_types() -> tuple:
     f2 = types.float64[:, ::1]
     return (i1, i1, b1, i1, i1, i1, f2, i1, f1, f1, f1, b1, i1, i1, types.float64[:, :, ::1],
             f1, i1, f2, i1, f2, f2, f2, i1, f2, i1, b1, f1, types.complex128[:, ::1],
-            types.complex128[:, ::1], f2, f2, types.int64[:, ::1], f2)
+            types.complex128[:, ::1], f2, f2, types.int64[:, ::1], f2, f2)
 
 
 _COMPILED: list = []
@@ -402,10 +419,11 @@ def _compiled() -> tuple:
 
         warm_up()
         arrays = _array_types()
-        solve_signature = types.void(types.int64, ADVANCE_TYPE, ADVANCE_TYPE,
+        solve_signature = types.void(types.int64, types.int64, ADVANCE_TYPE, ADVANCE_TYPE,
                                      S.STEADY_STATE_TYPE, *arrays)
         solve = njit(solve_signature, cache=True)(_solve_one)
-        kernel_signature = types.void(types.int64[::1], types.FunctionType(solve_signature),
+        kernel_signature = types.void(types.int64[::1], types.int64[::1],
+                                      types.FunctionType(solve_signature),
                                       ADVANCE_TYPE, ADVANCE_TYPE, S.STEADY_STATE_TYPE,
                                       *arrays)
         kernel = njit(kernel_signature, parallel=True, cache=True, nogil=True)(_kernel)
@@ -446,6 +464,27 @@ def _run_with_progress(run_kernel: Callable[[], None], result_ints: np.ndarray,
         progress(result_ints.shape[0] - reported)
 
 
+def _schedule(cases: list[Case], chains: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The kernel's chain table: (starts, indices), the costliest chains first.
+
+    The threads take chains one at a time in this order (dynamic schedule),
+    so long chains start first and short ones fill the end. The cost
+    estimate is the chain's length, three times over for a switching law
+    (their runs integrate more periods: non-periodic responses, subharmonics).
+    The order does not change any result (a chain's runs depend on that
+    chain only).
+    """
+    def cost(chain: np.ndarray) -> int:
+        return -chain.size * (3 if cases[int(chain[0])].controller.switching else 1)
+
+    ranked = sorted(chains, key=cost)
+    starts = np.zeros(len(ranked) + 1, dtype=np.int64)
+    starts[1:] = np.cumsum([chain.size for chain in ranked])
+    indices = (np.concatenate(ranked).astype(np.int64) if ranked
+               else np.zeros(0, dtype=np.int64))
+    return starts, indices
+
+
 def solve_batch(cases: Sequence[Case], options: SteadyOptions | None = None,
                 progress: Callable[[int], None] | None = None) -> BatchRun:
     """Steady states of many cases with the engine's per-run diagnostics.
@@ -481,18 +520,19 @@ def solve_batch(cases: Sequence[Case], options: SteadyOptions | None = None,
     result_floats = np.zeros((count, S.RESULT_FLOATS))
     result_ints = np.zeros((count, S.RESULT_INTS), dtype=np.int64)
     violation = np.zeros((count, _MAX_STATES + 1))
+    seeds = np.zeros((count, S.SEED_SIZE))
     settings = batch_options.settings()
-    order = np.arange(count, dtype=np.int64)
+    starts, order = _schedule(cases, warm_start_chains(cases, batch_options.warm_start))
     solve, kernel = _compiled()
     arrays = (*(getattr(packed, f.name) for f in fields(_Packed)), settings, response,
-              forcing, final_state, result_floats, result_ints, violation)
+              forcing, final_state, result_floats, result_ints, violation, seeds)
     threads = numba.get_num_threads()
 
     def run_kernel() -> None:
         # numba's thread count and chunk size are per calling thread.
         numba.set_num_threads(threads)
         with numba.parallel_chunksize(1):
-            kernel(order, solve, advance, advance_radau, S.steady_state_case, *arrays)
+            kernel(starts, order, solve, advance, advance_radau, S.steady_state_case, *arrays)
 
     if progress is None:
         run_kernel()

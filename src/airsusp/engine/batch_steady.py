@@ -96,7 +96,7 @@ from airsusp.models.invariants import (
     INVARIANT_PRESSURES,
     INVARIANT_TOTAL_MASS,
 )
-from airsusp.models.registry import MAX_INVARIANTS
+from airsusp.models.registry import MAX_INVARIANTS, MAX_STATES
 
 __all__ = [
     "INVARIANT_CHAMBER_MASSES",
@@ -104,6 +104,7 @@ __all__ = [
     "INVARIANT_TOTAL_MASS",
     "RESULT_FLOATS",
     "RESULT_INTS",
+    "SEED_SIZE",
     "SETTINGS",
     "STEADY_STATE_SIGNATURE",
     "STEADY_STATE_TYPE",
@@ -153,6 +154,38 @@ SETTLED = 1
 SHOT = 2
 NOT_PERIODIC_EARLY = 3
 EXTRAPOLATED = 4
+#: 6: Newton shooting from the orbit of the neighbour in the run's chain (5 is
+#: the reference engine's, :data:`airsusp.engine.batch.METHOD_REFERENCE`).
+WARM_SHOT = 6
+#: 7: extrapolated boundary states of a run started from the neighbour's orbit.
+WARM_EXTRAPOLATED = 7
+
+# The seed of a warm start: one row per run, written by the run for the next
+# one in its chain (airsusp.engine.chains), read by that one.
+SEED_VALID = 0     # 1: the run found a period-1 orbit; its boundary state follows
+SEED_JACOBIAN = 1  # 1: and the period map's Jacobian at it, in scaled coordinates
+SEED_AGE = 2       # runs since that Jacobian was last taken by finite differences
+SEED_STREAK = 3    # period-1 results in a row in the chain, this one included
+SEED_STIFF = 4     # 1: the run ended on Radau IIA (the method the next one starts with)
+SEED_STATE = 5     # the orbit's state at a period boundary [SI]
+SEED_SCALE = SEED_STATE + MAX_STATES   # the oscillation scale of the Jacobian's coordinates
+SEED_MATRIX = SEED_SCALE + MAX_STATES  # the Jacobian, n x n, row by row
+SEED_SIZE = SEED_MATRIX + MAX_STATES * MAX_STATES
+#: A Jacobian handed on (and updated by Broyden's formula) this many times is
+#: taken afresh by finite differences, for a switching law and for a fixed
+#: valve (whose orbit is always stable: there the Jacobian sets Newton's speed
+#: only, not the verdict) [-].
+SEED_MAX_AGE = 4
+SEED_MAX_AGE_FIXED = 12
+#: How far a handed-on Jacobian's spectral radius may be off per run of age,
+#: for a switching law (measured on the direct law at 3.5-4.7 Hz: 0.02-0.03
+#: per run); above ``0.97 - SEED_DRIFT * (age + 1)`` a fresh one decides.
+SEED_DRIFT = 0.05
+#: A switching law's run starts warm only after this many period-1 results
+#: in a row: a period-1 orbit between responses that are not periodic may be
+#: an island that the next frequency's run from rest does not reach (measured:
+#: the direct law, isothermal, at 10.8 Hz) [-].
+SEED_STREAK_SWITCHING = 2
 
 EXTRAPOLATE_STEP = 1e-1
 
@@ -449,7 +482,7 @@ def _jacobian(problem, switching, advance, x, fx, signs, t0, span, atol, h_max, 
 @njit(cache=True, no_cpython_wrapper=True)
 def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h0, scale,
            invariant_kind, g0, accept, fd_step, counters, violation, max_steps, x_star,
-           image, jac_out, noise_out):
+           image, jac_out, noise_out, given, refresh):
     """Newton-Broyden on the k-period map from x0.
 
     Returns (outcome, spectral radius, simulated time [s], status).
@@ -458,7 +491,12 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
     steps below ``accept``; if it stalls above that after a fresh Jacobian,
     with a residual below ``100 accept``, the stalled residual is taken as
     the noise of the numerical map (``noise_out[0]``, else 0) and the
-    iterate as the solution.
+    iterate as the solution. ``given``: Newton starts from the Jacobian in
+    ``jac_out`` (a warm start's) instead of taking one by finite differences
+    at x0; ``noise_out[1]`` is set to 1 when a Jacobian was taken by finite
+    differences at all. A spectral radius above ``refresh`` (0.97 from a
+    fresh Jacobian; lower for a handed-on one, which may be stale) is
+    taken again from a fresh Jacobian at the solution.
     """
     n = x0.shape[0]
     span = k * period
@@ -479,12 +517,19 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
     if _signs_differ(signs_out, signs):
         return _SHOT_FAILED, np.inf, simulated, 0
     noise_out[0] = 0.0
-    status = _jacobian(problem, switching, advance, x0, image, signs, t0, span, atol, h_max,
-                       h0, scale, fd_step, jac, K, work, counters, violation, max_steps,
-                       no_times, no_samples)
-    simulated += n * span
-    if status != 0:
-        return _SHOT_FAILED, np.inf, simulated, status
+    noise_out[1] = 0.0
+    if given:
+        for a in range(n):
+            for b in range(n):
+                jac[a, b] = jac_out[a, b]
+    else:
+        status = _jacobian(problem, switching, advance, x0, image, signs, t0, span, atol, h_max,
+                           h0, scale, fd_step, jac, K, work, counters, violation, max_steps,
+                           no_times, no_samples)
+        simulated += n * span
+        noise_out[1] = 1.0
+        if status != 0:
+            return _SHOT_FAILED, np.inf, simulated, status
     # Newton-Broyden iterations in scaled coordinates u = x / scale on the
     # residual R(u) = F(u) - u, with the invariants as extra equations.
     x = x0.copy()
@@ -549,6 +594,7 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
                                h_max, h0, scale, fd_step, jac, K, work, counters, violation,
                                max_steps, no_times, no_samples)
             simulated += n * span
+            noise_out[1] = 1.0
             if status != 0:
                 return _SHOT_FAILED, np.inf, simulated, 0
             refreshed = True
@@ -583,7 +629,7 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
         jac[a, a] += 1.0
     m = _invariant_rows(problem, invariant_kind, t0, x_star, scale, g0, rows, invariant_rhs)
     radius = spectral_radius(jac, rows, m)
-    if radius > 0.97:
+    if radius > refresh:
         # Near or beyond the stability limit: a fresh Jacobian at the
         # solution (the Broyden one was taken at the start, possibly far
         # from it, and only updated along the steps).
@@ -596,6 +642,7 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
                                h_max, h0, scale, fd_step, jac, K, work, counters, violation,
                                max_steps, no_times, no_samples)
             simulated += n * span
+            noise_out[1] = 1.0
         if status != 0:
             return _SHOT_FAILED, np.inf, simulated, 0
         radius = spectral_radius(jac, rows, m)
@@ -865,19 +912,37 @@ def _hopeless(boundaries, j, max_multiple, exit_window, scale, level, period, ma
     return True
 
 
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _write_seed(seed, state, jacobian, age, scale, jac, seed_in, stiff):
+    """Hand a period-1 orbit (and its Jacobian if ``jacobian``) on to the next run."""
+    n = state.shape[0]
+    streak = seed_in[SEED_STREAK] if seed_in[SEED_VALID] != 0.0 else 0.0
+    seed[SEED_STREAK] = streak + 1.0
+    seed[SEED_STIFF] = 1.0 if stiff else 0.0
+    seed[SEED_VALID] = 1.0
+    seed[SEED_JACOBIAN] = 1.0 if jacobian else 0.0
+    seed[SEED_AGE] = age
+    for c in range(n):
+        seed[SEED_STATE + c] = state[c]
+        seed[SEED_SCALE + c] = scale[c]
+        if jacobian:
+            for b in range(n):
+                seed[SEED_MATRIX + c * n + b] = jac[c, b]
+
+
 _F1 = types.float64[::1]
 #: Signature of :func:`steady_state_case` (it is called through a pointer).
 STEADY_STATE_SIGNATURE = types.void(
     PROBLEM_TYPE, types.boolean, ADVANCE_TYPE, ADVANCE_TYPE, _F1, types.float64, _F1,
     types.int64, _F1, _F1, types.int64, _F1, types.complex128[::1], types.complex128[::1],
-    _F1, _F1, types.int64[::1], _F1)
+    _F1, _F1, types.int64[::1], _F1, _F1, _F1)
 STEADY_STATE_TYPE = types.FunctionType(STEADY_STATE_SIGNATURE)
 
 
 @njit(cache=True, no_cpython_wrapper=True)
 def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, spp, error_scale,
                       reference_scale, invariant_kind, settings, response, forcing,
-                      final_state, result_floats, result_ints, violation):
+                      final_state, result_floats, result_ints, violation, seed_in, seed_out):
     """Periodic steady state of one run (see the module docstring).
 
     Parameters
@@ -923,8 +988,21 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
         [-]; period multiple, status, method, evaluations.
     violation : ndarray
         Output: time [s] and state of a physical-range violation.
+    seed_in : ndarray, shape (SEED_SIZE,)
+        The previous run of the chain's orbit (``SEED_*`` layout; not valid:
+        a cold start). With a valid seed, the run first tries a warm start:
+        one period from the seed's state, then Newton shooting on the
+        1-period map from there with the seed's Jacobian (taken afresh
+        every ``SEED_MAX_AGE`` runs), accepted for a stable orbit that the
+        run is seen to approach and that closes on itself; anything else
+        (no convergence, an unstable orbit, another period multiple) falls
+        back to the cold start from ``y0``, whose result is then the
+        cold one to the last bit.
+    seed_out : ndarray, shape (SEED_SIZE,)
+        Output: this run's seed for the next run of its chain.
     """
     n = y0.shape[0]
+    seed_out[SEED_VALID] = 0.0
     ONE = np.int64(1)  # not a literal: one specialisation of _orbit and _spectrum
     tolerance = settings[TOLERANCE]
     max_multiple = int(settings[MAX_MULTIPLE])
@@ -977,6 +1055,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     no_times = np.empty(0)
     no_samples = np.empty((0, n))
     advance = explicit
+    uses_stiff = False
     explicit_rate = 0.0
     trial_state = np.empty(n)
     trial_signs = np.ones(signs.shape[0])
@@ -1025,7 +1104,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     pending_h = 0.0
     next_extrapolation = 0
     shot_jac = np.empty((n, n))
-    shot_noise = np.zeros(1)
+    shot_noise = np.zeros(2)
     lost = 0.0
     noise_floor = 0.0
     level = accept
@@ -1034,6 +1113,169 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     multiple = 0
     method = NOT_PERIODIC_AT_MAX_TIME
     done = 0
+    # 0. Warm start from the chain's previous orbit: Newton shooting where
+    # this run would shoot or the seed brings a Jacobian; else extrapolation
+    # of the boundary states of the run from there.
+    warm = shooting and seed_in[SEED_VALID] != 0.0 and (
+        not switching or seed_in[SEED_STREAK] >= SEED_STREAK_SWITCHING)
+    warm_shot = warm and (seed_in[SEED_JACOBIAN] != 0.0
+                          or (n + 5) * period < 0.5 * settle_guess)
+    wy = np.empty(n)
+    wscale = np.empty(n)
+    watol = atol.copy()
+    wsigns = np.ones(signs.shape[0])
+    if warm:
+        for c in range(n):
+            wy[c] = seed_in[SEED_STATE + c]
+        if switching:
+            wprobe = wy.copy()
+            wprobe_signs = np.ones(signs.shape[0])
+            _, _, _, status = explicit(problem, False, True, 0.0, PROBE_TIME, wprobe, K,
+                                       work[:4], PROBE_TIME, wprobe_signs, 0.0, watol, h_max,
+                                       no_times, no_samples, 0, counters, max_steps, violation)
+            if status == 0:
+                initial_signs(problem, 0.0, wy, wprobe, wsigns)
+            else:
+                warm = False
+    if warm:
+        # Extrapolation (low frequencies): the method the neighbour ended with
+        # (the cold rule chose it there). Shooting: the cold rule, Dormand-
+        # Prince's rate on an eighth of the period against stiff_trial (an
+        # inherited Radau IIA would stay on up the sweep, where it costs more).
+        wh = h
+        wstiff = seed_in[SEED_STIFF] != 0.0
+        if warm_shot:
+            for c in range(n):
+                trial_state[c] = wy[c]
+            for q in range(signs.shape[0]):
+                trial_signs[q] = wsigns[q]
+            switches_before = counters[SWITCHES]
+            evaluations_before = counters[_EVALUATIONS_COUNTER]
+            _, _, _, _ = explicit(problem, switching, True, 0.0, PROBE_FRACTION * period,
+                                  trial_state, K, work[:4], wh, trial_signs, 0.0, watol, h_max,
+                                  no_times, no_samples, 0, counters, max_steps, violation)
+            counters[SWITCHES] = switches_before
+            wstiff = (counters[_EVALUATIONS_COUNTER] - evaluations_before) / PROBE_FRACTION > (
+                stiff_trial * cycles)
+        wadvance = stiff if wstiff else explicit
+    if warm and not warm_shot:
+        # Reduced rank extrapolation from the third boundary on, over as many
+        # modes as the boundaries allow (the cold run's q from the sixth):
+        # the run starts close, so its transient lives in its slowest modes;
+        # accepted by the cold rule (one period from x* closes on itself
+        # within level * (1 - rate)).
+        full = n - invariant_count
+        warm_boundaries = np.empty((full + 4, n))
+        for c in range(n):
+            warm_boundaries[0, c] = wy[c]
+        for jw in range(1, full + 4):
+            slot = (jw - 1) % max_multiple
+            for m in range(spp):
+                times[m] = (jw - 1) * period + m * step_time
+            _, wh, _, status = wadvance(problem, switching, jw == 1, (jw - 1) * period,
+                                        jw * period, wy, K, work[:4], wh, wsigns, 0.0, watol,
+                                        h_max, times, ring[slot * spp:(slot + 1) * spp], 0,
+                                        counters, max_steps, violation)
+            simulated += period
+            if status != 0:
+                break
+            for c in range(n):
+                warm_boundaries[jw, c] = wy[c]
+            _record_period(ring, slot, spp, wy, ring_low, ring_high, min(jw, max_multiple),
+                           reference_scale, error_scale, local_tol, wscale, watol)
+            if jw < 2:
+                continue
+            residual, last_step, rate = _extrapolate(warm_boundaries, jw, min(full, jw - 1),
+                                                     wscale, x_star)
+            if residual <= accept and last_step <= EXTRAPOLATE_STEP and rate < 1.0:
+                got, switches, status = _orbit(problem, switching, wadvance, x_star, wsigns,
+                                               ONE, jw * period, period, spp, watol, h_max, wh,
+                                               wscale, accept, accept * (1.0 - rate), window,
+                                               counters, violation, max_steps, end_state)
+                simulated += period
+                if status != 0:
+                    break
+                if got > 0:
+                    _spectrum(problem, window, ONE, jw * period, period, spp, lines, response,
+                              forcing)
+                    _record_result(result_ints, result_floats, final_state, end_state, ONE,
+                                   np.int64(WARM_EXTRAPOLATED), counters[_EVALUATIONS_COUNTER],
+                                   simulated, float(switches), 0.0)
+                    _write_seed(seed_out, x_star, False, 0.0, wscale, shot_jac, seed_in, wstiff)
+                    return
+    if warm and warm_shot:
+        # Newton from the seed's state, in the seed's scale (its orbit's: the
+        # neighbour's oscillation amplitudes); this run's own orbit then
+        # gives the scale handed on.
+        status = 0
+        for c in range(n):
+            wscale[c] = seed_in[SEED_SCALE + c]
+            watol[c] = local_tol * min(error_scale[c], max(wscale[c], 1e-3 * error_scale[c]))
+        if status == 0:
+            max_age = SEED_MAX_AGE if switching else SEED_MAX_AGE_FIXED
+            given = seed_in[SEED_JACOBIAN] != 0.0 and seed_in[SEED_AGE] < max_age
+            if given:
+                for a in range(n):
+                    for b in range(n):
+                        shot_jac[a, b] = seed_in[SEED_MATRIX + a * n + b]
+            refresh = 0.97
+            if given and switching:
+                refresh -= SEED_DRIFT * (seed_in[SEED_AGE] + 1.0)
+            outcome, rho, spent, status = _shoot(problem, switching, wadvance, ONE, period, wy,
+                                                 wsigns, 0.0, watol, h_max, wh, wscale,
+                                                 invariant_kind, g0, accept, fd_step, counters,
+                                                 violation, max_steps, x_star, image, shot_jac,
+                                                 shot_noise, given, refresh)
+            simulated += spent
+            wlevel = max(accept, 3.0 * shot_noise[0])
+            if status == 0 and outcome == _SHOT_STABLE:
+                # Is the run heading there? Its next period (the shot's first
+                # map) must follow the linearised map, as in step 4.
+                for c in range(n):
+                    pending_error[c] = (wy[c] - x_star[c]) / wscale[c]
+                wdistance = max(_scaled_distance(wy, x_star, wscale), wlevel)
+                mismatch = _prediction_mismatch(shot_jac, pending_error, ONE, image, x_star,
+                                                wscale)
+                # A cold run would confirm this orbit before max_time (else it
+                # reports not periodic, step 4): from the static equilibrium's
+                # distance, with margin 2; anything closer to the limit goes cold.
+                needed = _periods_to_pass(_scaled_distance(y0, x_star, wscale), rho, ONE,
+                                          max(min_window, 2), wlevel)
+                if (mismatch <= 0.2 * wdistance + 10.0 * wlevel
+                        and 2.0 * (min_periods + needed) * period <= max_time):
+                    got, switches, status = _orbit(problem, switching, wadvance, x_star, wsigns,
+                                                   ONE, 2.0 * period, period, spp, watol, h_max,
+                                                   wh, wscale, wlevel, 10.0 * wlevel, window,
+                                                   counters, violation, max_steps, end_state)
+                    simulated += period
+                    if status == 0 and got == 1:
+                        _spectrum(problem, window, ONE, 2.0 * period, period, spp, lines,
+                                  response, forcing)
+                        _record_result(result_ints, result_floats, final_state, end_state,
+                                       ONE, np.int64(WARM_SHOT),
+                                       counters[_EVALUATIONS_COUNTER], simulated,
+                                       float(switches), rho)
+                        age = 0.0 if shot_noise[1] != 0.0 else seed_in[SEED_AGE] + 1.0
+                        # The orbit's own scale (the cold rule, over its period)
+                        # and the Jacobian in it, for the next run.
+                        for c in range(n):
+                            low = x_star[c]
+                            high = x_star[c]
+                            for m in range(spp):
+                                low = min(low, window[m, c])
+                                high = max(high, window[m, c])
+                            image[c] = max(0.5 * (high - low), 1e-6 * reference_scale[c])
+                        for a in range(n):
+                            for b in range(n):
+                                shot_jac[a, b] *= (wscale[a] / image[a]) * (image[b] / wscale[b])
+                        _write_seed(seed_out, x_star, True, age, image, shot_jac, seed_in,
+                                    wstiff)
+                        return
+    if warm:
+        # Nothing found warm: the cold start, as if the seed had not been there.
+        for c in range(n):
+            violation[c] = 0.0
+        violation[n] = 0.0
     for j in range(1, max_periods + 1):
         t0 = (j - 1) * period
         slot = (j - 1) % max_multiple
@@ -1058,6 +1300,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             explicit_rate = (counters[_EVALUATIONS_COUNTER] - evaluations_before) / PROBE_FRACTION
             if explicit_rate > stiff_trial * cycles:
                 advance = stiff
+                uses_stiff = True
         before = counters[_EVALUATIONS_COUNTER]
         _, h, _, status = advance(problem, switching, j <= 3, t0, j * period, y, K, work[:4], h,
                                   signs, 0.0, atol, h_max, times, samples, 0, counters,
@@ -1065,6 +1308,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
         if j == 1 and explicit_rate > stiff_trial * cycles:
             if counters[_EVALUATIONS_COUNTER] - before >= explicit_rate:
                 advance = explicit
+                uses_stiff = False
         simulated += period
         if status != 0:
             result_ints[STATUS] = status
@@ -1107,6 +1351,9 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                     _record_result(result_ints, result_floats, final_state, end_state, got,
                                    np.int64(SHOT), counters[_EVALUATIONS_COUNTER], simulated,
                                    switches / got, pending_radius)
+                    if got == 1:
+                        _write_seed(seed_out, pending_x, True, 0.0, pending_scale, pending_jac,
+                                    seed_in, uses_stiff)
                     return
                 pending = False
             elif not follows or j >= pending_deadline:
@@ -1149,6 +1396,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                     _record_result(result_ints, result_floats, final_state, end_state, ONE,
                                    np.int64(EXTRAPOLATED), counters[_EVALUATIONS_COUNTER],
                                    simulated, float(switches), 0.0)
+                    _write_seed(seed_out, x_star, False, 0.0, scale, shot_jac, seed_in, uses_stiff)
                     return
                 next_extrapolation = j + 2
         # 2. Shooting, where it is cheaper than settling.
@@ -1166,7 +1414,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                                      j * period, atol, h_max, h, scale,
                                                      invariant_kind, g0, level, fd_step,
                                                      counters, violation, max_steps, x_star,
-                                                     image, shot_jac, shot_noise)
+                                                     image, shot_jac, shot_noise, False, 0.97)
                 noise_floor = max(noise_floor, shot_noise[0])
                 if outcome == _SHOT_FAILED or (outcome == _SHOT_UNSTABLE and k >= 2):
                     # An unstable forced (k = 1) orbit is a finding (it
@@ -1232,3 +1480,5 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
               forcing)
     _record_result(result_ints, result_floats, final_state, y, multiple, method,
                    counters[_EVALUATIONS_COUNTER], simulated, total_switches / used, radius)
+    if multiple == 1:
+        _write_seed(seed_out, y, False, 0.0, scale, shot_jac, seed_in, uses_stiff)
