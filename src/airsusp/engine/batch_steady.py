@@ -167,10 +167,14 @@ SEED_JACOBIAN = 1  # 1: and the period map's Jacobian at it, in scaled coordinat
 SEED_AGE = 2       # runs since that Jacobian was last taken by finite differences
 SEED_STREAK = 3    # period-1 results in a row in the chain, this one included
 SEED_STIFF = 4     # 1: the run ended on Radau IIA (the method the next one starts with)
-SEED_STATE = 5     # the orbit's state at a period boundary [SI]
+SEED_PERIOD = 5    # the run's input period [s]
+SEED_BEFORE = 6    # 1: the seed before it (its input period and state below) was valid
+SEED_BEFORE_PERIOD = 7
+SEED_STATE = 8     # the orbit's state at a period boundary [SI]
 SEED_SCALE = SEED_STATE + MAX_STATES   # the oscillation scale of the Jacobian's coordinates
 SEED_MATRIX = SEED_SCALE + MAX_STATES  # the Jacobian, n x n, row by row
-SEED_SIZE = SEED_MATRIX + MAX_STATES * MAX_STATES
+SEED_BEFORE_STATE = SEED_MATRIX + MAX_STATES * MAX_STATES  # the state of the seed before
+SEED_SIZE = SEED_BEFORE_STATE + MAX_STATES
 #: A Jacobian handed on (and updated by Broyden's formula) this many times is
 #: taken afresh by finite differences, for a switching law and for a fixed
 #: valve (whose orbit is always stable: there the Jacobian sets Newton's speed
@@ -913,12 +917,37 @@ def _hopeless(boundaries, j, max_multiple, exit_window, scale, level, period, ma
 
 
 @njit(cache=True, no_cpython_wrapper=True, _nrt=False)
-def _write_seed(seed, state, jacobian, age, scale, jac, seed_in, stiff):
+def _explicit_rate(problem, switching, explicit, y, signs, trial_state, trial_signs, period, K,
+                   work, h, atol, h_max, no_times, no_samples, counters, max_steps, violation):
+    """Dormand-Prince's evaluations per period on the first eighth of one from (0, y).
+
+    A trial (thrown away: the state, signs and switch count are left as they were).
+    """
+    for c in range(y.shape[0]):
+        trial_state[c] = y[c]
+    for q in range(signs.shape[0]):
+        trial_signs[q] = signs[q]
+    switches_before = counters[SWITCHES]
+    evaluations_before = counters[_EVALUATIONS_COUNTER]
+    _, _, _, _ = explicit(problem, switching, True, 0.0, PROBE_FRACTION * period, trial_state, K,
+                          work, h, trial_signs, 0.0, atol, h_max, no_times, no_samples, 0,
+                          counters, max_steps, violation)
+    counters[SWITCHES] = switches_before
+    return (counters[_EVALUATIONS_COUNTER] - evaluations_before) / PROBE_FRACTION
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _write_seed(seed, state, jacobian, age, scale, jac, seed_in, stiff, period):
     """Hand a period-1 orbit (and its Jacobian if ``jacobian``) on to the next run."""
     n = state.shape[0]
-    streak = seed_in[SEED_STREAK] if seed_in[SEED_VALID] != 0.0 else 0.0
-    seed[SEED_STREAK] = streak + 1.0
+    before = seed_in[SEED_VALID] != 0.0
+    seed[SEED_STREAK] = (seed_in[SEED_STREAK] if before else 0.0) + 1.0
     seed[SEED_STIFF] = 1.0 if stiff else 0.0
+    seed[SEED_PERIOD] = period
+    seed[SEED_BEFORE] = 1.0 if before else 0.0
+    seed[SEED_BEFORE_PERIOD] = seed_in[SEED_PERIOD]
+    for c in range(n):
+        seed[SEED_BEFORE_STATE + c] = seed_in[SEED_STATE + c]
     seed[SEED_VALID] = 1.0
     seed[SEED_JACOBIAN] = 1.0 if jacobian else 0.0
     seed[SEED_AGE] = age
@@ -1145,18 +1174,20 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
         wh = h
         wstiff = seed_in[SEED_STIFF] != 0.0
         if warm_shot:
-            for c in range(n):
-                trial_state[c] = wy[c]
-            for q in range(signs.shape[0]):
-                trial_signs[q] = wsigns[q]
-            switches_before = counters[SWITCHES]
-            evaluations_before = counters[_EVALUATIONS_COUNTER]
-            _, _, _, _ = explicit(problem, switching, True, 0.0, PROBE_FRACTION * period,
-                                  trial_state, K, work[:4], wh, trial_signs, 0.0, watol, h_max,
-                                  no_times, no_samples, 0, counters, max_steps, violation)
-            counters[SWITCHES] = switches_before
-            wstiff = (counters[_EVALUATIONS_COUNTER] - evaluations_before) / PROBE_FRACTION > (
-                stiff_trial * cycles)
+            wstiff = _explicit_rate(problem, switching, explicit, wy, wsigns, trial_state,
+                                    trial_signs, period, K, work[:4], wh, watol, h_max,
+                                    no_times, no_samples, counters, max_steps,
+                                    violation) > stiff_trial * cycles
+            # The secant predictor along the chain from the two orbits before
+            # (Newton restores the conserved air mass; the extrapolation
+            # below could not, so it starts from the seed's state itself).
+            if seed_in[SEED_BEFORE] != 0.0:
+                f1 = 1.0 / seed_in[SEED_PERIOD]
+                f0 = 1.0 / seed_in[SEED_BEFORE_PERIOD]
+                w = (1.0 / period - f1) / (f1 - f0) if f1 != f0 else 0.0
+                if 0.0 < w <= 2.0:
+                    for c in range(n):
+                        wy[c] += w * (seed_in[SEED_STATE + c] - seed_in[SEED_BEFORE_STATE + c])
         wadvance = stiff if wstiff else explicit
     if warm and not warm_shot:
         # Reduced rank extrapolation from the third boundary on, over as many
@@ -1201,7 +1232,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                     _record_result(result_ints, result_floats, final_state, end_state, ONE,
                                    np.int64(WARM_EXTRAPOLATED), counters[_EVALUATIONS_COUNTER],
                                    simulated, float(switches), 0.0)
-                    _write_seed(seed_out, x_star, False, 0.0, wscale, shot_jac, seed_in, wstiff)
+                    _write_seed(seed_out, x_star, False, 0.0, wscale, shot_jac, seed_in, wstiff,
+                                period)
                     return
     if warm and warm_shot:
         # Newton from the seed's state, in the seed's scale (its orbit's: the
@@ -1269,7 +1301,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                             for b in range(n):
                                 shot_jac[a, b] *= (wscale[a] / image[a]) * (image[b] / wscale[b])
                         _write_seed(seed_out, x_star, True, age, image, shot_jac, seed_in,
-                                    wstiff)
+                                    wstiff, period)
                         return
     if warm:
         # Nothing found warm: the cold start, as if the seed had not been there.
@@ -1282,22 +1314,16 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
         for m in range(spp):
             times[m] = t0 + m * step_time
         switches_before = counters[SWITCHES]
-        evaluations_before = counters[_EVALUATIONS_COUNTER]
         samples = ring[slot * spp:(slot + 1) * spp]
         if j == 1:
             # Measure and choose: Dormand-Prince on the first eighth of the
             # period (a trial, thrown away); if its rate exceeds stiff_trial
             # evaluations per period, Radau IIA integrates period 1, and the
             # cheaper of the two per unit time integrates the rest.
-            for c in range(n):
-                trial_state[c] = y[c]
-            for q in range(signs.shape[0]):
-                trial_signs[q] = signs[q]
-            _, _, _, _ = explicit(problem, switching, True, t0, t0 + PROBE_FRACTION * period,
-                                  trial_state, K, work[:4], h, trial_signs, 0.0, atol, h_max,
-                                  no_times, no_samples, 0, counters, max_steps, violation)
-            counters[SWITCHES] = switches_before
-            explicit_rate = (counters[_EVALUATIONS_COUNTER] - evaluations_before) / PROBE_FRACTION
+            explicit_rate = _explicit_rate(problem, switching, explicit, y, signs, trial_state,
+                                           trial_signs, period, K, work[:4], h, atol, h_max,
+                                           no_times, no_samples, counters, max_steps,
+                                           violation)
             if explicit_rate > stiff_trial * cycles:
                 advance = stiff
                 uses_stiff = True
@@ -1353,7 +1379,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                    switches / got, pending_radius)
                     if got == 1:
                         _write_seed(seed_out, pending_x, True, 0.0, pending_scale, pending_jac,
-                                    seed_in, uses_stiff)
+                                    seed_in, uses_stiff, period)
                     return
                 pending = False
             elif not follows or j >= pending_deadline:
@@ -1396,7 +1422,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                     _record_result(result_ints, result_floats, final_state, end_state, ONE,
                                    np.int64(EXTRAPOLATED), counters[_EVALUATIONS_COUNTER],
                                    simulated, float(switches), 0.0)
-                    _write_seed(seed_out, x_star, False, 0.0, scale, shot_jac, seed_in, uses_stiff)
+                    _write_seed(seed_out, x_star, False, 0.0, scale, shot_jac, seed_in,
+                                uses_stiff, period)
                     return
                 next_extrapolation = j + 2
         # 2. Shooting, where it is cheaper than settling.
@@ -1481,4 +1508,4 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     _record_result(result_ints, result_floats, final_state, y, multiple, method,
                    counters[_EVALUATIONS_COUNTER], simulated, total_switches / used, radius)
     if multiple == 1:
-        _write_seed(seed_out, y, False, 0.0, scale, shot_jac, seed_in, uses_stiff)
+        _write_seed(seed_out, y, False, 0.0, scale, shot_jac, seed_in, uses_stiff, period)
