@@ -97,10 +97,19 @@ def test_subharmonic_and_non_periodic_are_classified_like_the_reference(paper):
 
 
 def test_results_do_not_depend_on_batch_composition_or_threads(paper):
+    """Bit for bit, whatever the order, the thread count or the other chains.
+
+    (A chain, the unit of the warm start, is one frequency line: here the
+    fixed valve at 1 and 3 Hz and the inverted law at 1 and 2 Hz; a batch
+    holding whole chains gives their cases the same numbers.)
+    """
+    from airsusp.engine.chains import warm_start_chains
+
     cases = [_case(paper, *spec[1:]) for spec in MATRIX[:6]]
     whole = run_batch(cases)
     reversed_order = run_batch(cases[::-1])[::-1]
-    alone = [run_batch([case])[0] for case in cases[:3]]
+    chains = warm_start_chains(cases)
+    assert sorted(chain.size for chain in chains) == [1, 1, 2, 2]
     threads = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
@@ -112,8 +121,10 @@ def test_results_do_not_depend_on_batch_composition_or_threads(paper):
             assert np.array_equal(a.response, b.response)
             assert np.array_equal(a.final_state, b.final_state)
             assert a.simulated_time == b.simulated_time
-    for a, b in zip(whole[:3], alone, strict=True):
-        assert np.array_equal(a.response, b.response)
+    for chain in chains:
+        alone = run_batch([cases[i] for i in chain])
+        for j, i in enumerate(chain):
+            assert np.array_equal(whole[i].response, alone[j].response)
 
 
 @pytest.mark.parametrize("controller", ["fixed", "inverted"])

@@ -116,3 +116,14 @@ def test_bit_identical_across_threads_and_parts(runs):
     for j, i in enumerate(chain):
         assert np.array_equal(alone.states[j].response, warm.states[i].response)
         assert alone.evaluations[j] == warm.evaluations[i]
+
+
+def test_switch_off(monkeypatch):
+    from airsusp.engine.cases import SteadyOptions
+
+    assert BatchOptions.from_options(SteadyOptions()).warm_start
+    assert BatchOptions.from_options(None).warm_start
+    monkeypatch.setenv("AIRSUSP_WARM_START", "0")
+    assert not BatchOptions.from_options(SteadyOptions()).warm_start
+    assert not BatchOptions.from_options(None).warm_start
+    assert BatchOptions(warm_start=True).warm_start  # explicit options win

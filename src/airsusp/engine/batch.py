@@ -29,6 +29,7 @@ every caller.
 
 from __future__ import annotations
 
+import os
 import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
@@ -102,6 +103,9 @@ class BatchOptions(SteadyOptions):
         tries Newton shooting from its lower neighbour's orbit and Jacobian,
         and falls back to the cold start (from the static equilibrium) when
         that finds no stable period-1 orbit. False: every case starts cold.
+        The engine's default for plain :class:`SteadyOptions` (every study
+        and command) is on unless the environment sets
+        ``AIRSUSP_WARM_START=0``.
     """
 
     integrator_tolerance: float = 1e-7
@@ -131,12 +135,18 @@ class BatchOptions(SteadyOptions):
 
     @classmethod
     def from_options(cls, options: SteadyOptions | None) -> BatchOptions:
-        """The batch options for any steady-state options (engine defaults added)."""
-        if options is None:
-            return cls()
+        """The batch options for any steady-state options (engine defaults added).
+
+        ``warm_start`` is off for plain steady-state options when the
+        environment sets ``AIRSUSP_WARM_START=0``.
+        """
         if isinstance(options, BatchOptions):
             return options
-        return cls(**{f.name: getattr(options, f.name) for f in fields(SteadyOptions)})
+        warm = os.environ.get("AIRSUSP_WARM_START", "1").strip() != "0"
+        if options is None:
+            return cls(warm_start=warm)
+        return cls(**{f.name: getattr(options, f.name) for f in fields(SteadyOptions)},
+                   warm_start=warm)
 
     def settings(self) -> np.ndarray:
         """The options as the kernel's float vector."""
