@@ -190,6 +190,9 @@ SEED_DRIFT = 0.05
 #: an island that the next frequency's run from rest does not reach (measured:
 #: the direct law, isothermal, at 10.8 Hz) [-].
 SEED_STREAK_SWITCHING = 2
+#: Largest ratio of the input frequencies of a run and its seed's run for a
+#: warm start (a stepped sine's step; the paper workload's is 1.042) [-].
+SEED_MAX_STEP = 1.3
 
 EXTRAPOLATE_STEP = 1e-1
 
@@ -1145,8 +1148,10 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     # 0. Warm start from the chain's previous orbit: Newton shooting where
     # this run would shoot or the seed brings a Jacobian; else extrapolation
     # of the boundary states of the run from there.
-    warm = shooting and seed_in[SEED_VALID] != 0.0 and (
-        not switching or seed_in[SEED_STREAK] >= SEED_STREAK_SWITCHING)
+    warm = (shooting and seed_in[SEED_VALID] != 0.0
+            and (not switching or seed_in[SEED_STREAK] >= SEED_STREAK_SWITCHING)
+            and max(period, seed_in[SEED_PERIOD]) <= SEED_MAX_STEP * min(
+                period, seed_in[SEED_PERIOD]))
     warm_shot = warm and (seed_in[SEED_JACOBIAN] != 0.0
                           or (n + 5) * period < 0.5 * settle_guess)
     wy = np.empty(n)

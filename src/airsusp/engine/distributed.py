@@ -340,6 +340,7 @@ class DaskRunner:
             raise ParameterError("chunk_size", self.chunk_size, "an integer >= 1")
         if not (math.isfinite(self.target_seconds) and self.target_seconds > 0):
             raise ParameterError("target_seconds", self.target_seconds, "> 0 [s]")
+        self._units: list[np.ndarray] | None = None  # runs to keep in one chunk
 
     @property
     def computed_chunks(self) -> int:
@@ -353,9 +354,15 @@ class DaskRunner:
         options = options or SteadyOptions()
         lines = max((np.asarray(c.excitation.lines).size for c in cases), default=1)
         payload = [(c.params, c.excitation, c.controller.name, c.model.name) for c in cases]
+        from airsusp.engine.batch import BatchOptions
+        from airsusp.engine.chains import warm_start_chains
+
+        # Whole warm-start chains per chunk: the in-process engine's unit.
+        self._units = warm_start_chains(cases, BatchOptions.from_options(options).warm_start)
         fields, errors = self.map_runs(
             len(cases), functools.partial(_steady_chunk, options=options, lines=lines),
             lambda indices: [payload[i] for i in indices], progress)
+        self._units = None
         results = []
         for index, case in enumerate(cases):
             error = errors.get(index)
@@ -439,9 +446,11 @@ class DaskRunner:
             pilot_size = max(1, min(4, remaining.size // (4 * workers)))
             step = max(1, remaining.size // (pilot_size * workers))
             pilot = remaining[::step][:pilot_size * workers]
+            pilot_parts = _whole_units(np.array_split(pilot, workers), self._units, remaining)
+            pilot = np.concatenate(pilot_parts) if pilot_parts else pilot[:0]
             remaining = np.setdiff1d(remaining, pilot, assume_unique=True)
             cost = []
-            for future in as_completed([submit(part) for part in np.array_split(pilot, workers)
+            for future in as_completed([submit(part) for part in pilot_parts
                                         if part.size], loop=client.loop):
                 collect(future)
                 stats = self.chunks[-1]
@@ -456,6 +465,7 @@ class DaskRunner:
         else:
             step = math.ceil(remaining.size / self.chunk_size) if remaining.size else 1
             parts = [remaining[j::step] for j in range(step)] if remaining.size else []
+        parts = _whole_units(parts, self._units, remaining)
         if parts:
             # A fresh iterator: an exhausted as_completed may miss futures added later.
             for future in as_completed([submit(part) for part in parts], loop=client.loop):
@@ -478,6 +488,28 @@ class DaskRunner:
 
 #: Shortest chunk the guided schedule makes, in seconds of one worker [s].
 _SHORTEST_CHUNK = 0.5
+
+
+def _whole_units(parts: list[np.ndarray], units: list[np.ndarray] | None,
+                 todo: np.ndarray) -> list[np.ndarray]:
+    """The parts with each unit (a warm-start chain) whole, in the part of its first run.
+
+    ``units`` None: the parts as they are. Only the runs of ``todo`` are placed.
+    """
+    if units is None:
+        return list(parts)
+    owner: dict[int, int] = {}
+    for number, part in enumerate(parts):
+        for i in part.tolist():
+            owner.setdefault(i, number)
+    wanted = set(todo.tolist())
+    keep: list[list[int]] = [[] for _ in parts]
+    for unit in units:
+        members = [i for i in unit.tolist() if i in wanted]
+        places = [owner[i] for i in members if i in owner]
+        if places:
+            keep[min(places)].extend(members)
+    return [np.array(sorted(k), dtype=np.int64) for k in keep if k]
 
 
 def _guided_chunks(indices: np.ndarray, size: int, smallest: int, workers: int
