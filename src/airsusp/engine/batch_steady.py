@@ -192,7 +192,7 @@ SEED_DRIFT = 0.05
 SEED_STREAK_SWITCHING = 2
 #: Largest ratio of the input frequencies of a run and its seed's run for a
 #: warm start (a stepped sine's step; the paper workload's is 1.042) [-].
-SEED_MAX_STEP = 1.3
+SEED_MAX_STEP = 1.25
 
 EXTRAPOLATE_STEP = 1e-1
 
