@@ -268,12 +268,12 @@ def run_units(cases: Sequence[Case], options: SteadyOptions | None = None
               ) -> list[np.ndarray] | None:
     """The groups of cases that must be computed in one chunk (None: every run alone).
 
-    The in-process engine computes each run from its own data only, so today
-    every run is its own unit. An engine whose runs depend on a neighbour
-    (a warm-start chain along one frequency line) returns its chains here:
-    a partition of ``range(len(cases))`` defined by the case list (and the
-    options) alone, and the chunks are then made of whole units, so a
-    distributed result stays identical to the in-process one.
+    The batch engine's warm-start chains (:func:`airsusp.engine.chains.warm_start_chains`:
+    the cases of one frequency line, each starting from its neighbour's
+    orbit): a partition of ``range(len(cases))`` defined by the case list
+    (and the options) alone. Chunks are made of whole units, and a batch of
+    whole chains gives the same bits on any thread count, so a distributed
+    result stays identical to the in-process one.
 
     Parameters
     ----------
@@ -287,7 +287,10 @@ def run_units(cases: Sequence[Case], options: SteadyOptions | None = None
     list of ndarray of int, or None
         Indices into ``cases``, one array per unit; None: every run alone.
     """
-    return None
+    from airsusp.engine.batch import BatchOptions
+    from airsusp.engine.chains import warm_start_chains
+
+    return warm_start_chains(list(cases), BatchOptions.from_options(options).warm_start)
 
 
 def _steady_chunk(payload: list[tuple], options: SteadyOptions, lines: int
@@ -455,8 +458,13 @@ class DaskRunner:
     def __call__(self, cases: Sequence[Case], options: SteadyOptions | None = None,
                  progress: Callable[[int], None] | None = None) -> list[SteadyState]:
         """Steady states of the cases, computed in chunks on the cluster."""
+        from airsusp.engine.batch import BatchOptions
+
         cases = list(cases)
-        options = options or SteadyOptions()
+        # Resolved here, on the client: a worker's own environment (e.g.
+        # AIRSUSP_WARM_START on a cluster attached with --scheduler) must not
+        # change what the chunks compute.
+        options = BatchOptions.from_options(options)
         lines = max((np.asarray(c.excitation.lines).size for c in cases), default=1)
         payload = [(c.params, c.excitation, c.controller.name, c.model.name) for c in cases]
         fields, errors = self.map_runs(
