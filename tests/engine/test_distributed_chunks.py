@@ -46,6 +46,13 @@ def test_fixed_chunk_size_is_strided_over_units(units):
     _check_partition(parts, 700)
 
 
+def test_fixed_chunks_smaller_than_a_unit_make_no_empty_chunk():
+    # Chunks of 3 runs over units of 7: one chunk per unit, none empty.
+    parts = _Units.of(700, CHAINS).strided(3)
+    assert len(parts) == 100 and all(p.size == 7 for p in parts)
+    _check_partition(parts, 700)
+
+
 def test_units_must_partition_the_runs():
     with pytest.raises(ValueError, match="partition"):
         _Units.of(10, [np.arange(5), np.arange(4, 10)])

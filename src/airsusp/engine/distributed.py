@@ -666,7 +666,9 @@ class _Units:
         """Chunks of about ``size`` runs, unit ``j`` in chunk ``j mod chunks``."""
         if not self.runs:
             return []
-        count = math.ceil(self.runs / size)
+        # Never more chunks than units: a unit is never split, so a chunk
+        # beyond the unit count would be empty.
+        count = min(math.ceil(self.runs / size), self.ends.size)
         order = np.arange(self.ends.size)
         return [np.sort(self._take(order[j::count]).flat) for j in range(count)]
 
