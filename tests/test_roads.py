@@ -87,6 +87,22 @@ def test_profile_is_reproducible_and_seeded():
     assert not np.allclose(a[1], c[1])
 
 
+def test_fade_is_the_window_product_over_the_whole_grid_to_the_bit():
+    # The fade multiplies only the samples before fade_in; the result must be
+    # the documented product z w, z' w + z w' over every sample, with the
+    # window 1 (and its rate 0) after fade_in, signed zeros included.
+    faded = iso8608_profile("C", 20.0, 3.0, seed=5, fade_in=0.8).arrays()
+    t, z, v = iso8608_profile("C", 20.0, 3.0, seed=5, fade_in=0.0).arrays()
+    inside = t < 0.8
+    window = np.ones_like(t)
+    rate = np.zeros_like(t)
+    window[inside] = 0.5 * (1.0 - np.cos(np.pi * t[inside] / 0.8))
+    rate[inside] = 0.5 * np.pi / 0.8 * np.sin(np.pi * t[inside] / 0.8)
+    for got, want in ((faded[1], z * window), (faded[2], v * window + z * rate)):
+        np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(np.signbit(got), np.signbit(want))
+
+
 def test_profile_velocity_is_the_time_derivative_and_fade_starts_at_rest():
     road = iso8608_profile("C", 20.0, 4.0, seed=1, fade_in=1.0)
     t, z, v = road.arrays()

@@ -174,15 +174,28 @@ def _check_speed_duration(speed, duration) -> tuple[float, float]:
 
 
 def _fade(time: np.ndarray, fade_in: float) -> tuple[np.ndarray, np.ndarray]:
-    """Raised-cosine fade-in window and its time derivative over ``fade_in`` [s]."""
-    window = np.ones_like(time)
-    slope = np.zeros_like(time)
-    if fade_in > 0:
-        inside = time < fade_in
-        phase = np.pi * time[inside] / fade_in
-        window[inside] = 0.5 * (1.0 - np.cos(phase))
-        slope[inside] = 0.5 * np.pi / fade_in * np.sin(phase)
-    return window, slope
+    """Raised-cosine fade-in window and its time derivative at ``time`` < ``fade_in`` [s]."""
+    phase = np.pi * time / fade_in
+    return 0.5 * (1.0 - np.cos(phase)), 0.5 * np.pi / fade_in * np.sin(phase)
+
+
+def _faded(displacement: np.ndarray, velocity: np.ndarray, time: np.ndarray,
+           fade_in: float) -> tuple[np.ndarray, np.ndarray]:
+    """The profile times the fade-in window w, in place: ``z w`` and ``z' w + z w'``.
+
+    Only the samples before ``fade_in`` are multiplied: after it ``w = 1``,
+    ``w' = 0`` leave z and z' as they are, except that a velocity of exactly
+    zero takes the sign ``z' + 0 z`` gives it (so the result is the full
+    product's, to the bit).
+    """
+    m = int(np.count_nonzero(time < fade_in)) if fade_in > 0 else 0
+    if m:
+        window, window_rate = _fade(time[:m], fade_in)
+        velocity[:m] = velocity[:m] * window + displacement[:m] * window_rate
+        displacement[:m] *= window
+    zero = np.flatnonzero(velocity[m:] == 0.0) + m
+    velocity[zero] = velocity[zero] + displacement[zero] * 0.0
+    return displacement, velocity
 
 
 def iso8608_profile(road_class: str, speed: float, duration: float, seed: int = 0,
@@ -272,16 +285,18 @@ def iso8608_profile(road_class: str, speed: float, duration: float, seed: int = 
     amplitude[inside] = np.sqrt(2.0 * iso8608_psd(n[inside], unevenness=g0,
                                                   waviness=waviness) * dn)
     phases = np.random.default_rng(int(seed)).uniform(0.0, 2.0 * np.pi, k.size)
-    # irfft(X)[j] = (1/N) sum_k c_k X_k exp(2 pi i k j / N): X_k = N/2 A_k e^{i phi_k}
-    spectrum = 0.5 * count * amplitude * np.exp(1j * phases)
+    # irfft(X)[j] = (1/N) sum_k c_k X_k exp(2 pi i k j / N): X_k = N/2 A_k e^{i phi_k},
+    # zero off the band (a phase is drawn for every line all the same, so the
+    # realisation of a seed does not depend on the band).
+    spectrum = np.zeros(k.size, dtype=complex)
+    spectrum[inside] = 0.5 * count * amplitude[inside] * np.exp(1j * phases[inside])
     elevation = np.fft.irfft(spectrum, count)
     slope = np.fft.irfft(spectrum * (2j * np.pi * n), count)  # dz/dx [m/m]
     time = np.arange(count + 1) / rate
     displacement = np.append(elevation, elevation[0])  # periodic: z(L) = z(0)
     velocity = v * np.append(slope, slope[0])
-    window, window_rate = _fade(time, fade)
-    return Sampled(time, displacement * window, velocity * window + displacement * window_rate,
-                   highest_frequency=v * n_high)
+    displacement, velocity = _faded(displacement, velocity, time, fade)
+    return Sampled(time, displacement, velocity, highest_frequency=v * n_high)
 
 
 def _feature_grid(start: float, passage: float, total: float, rate: float) -> np.ndarray:
