@@ -27,6 +27,7 @@ def test_warm_up_is_skipped_when_disabled_or_done(monkeypatch, tmp_path):
     monkeypatch.setenv("AIRSUSP_PARALLEL_COMPILE", "1")
     monkeypatch.setattr(warmup, "_marker", lambda: tmp_path / "marker")
     (tmp_path / "marker").touch()
+    monkeypatch.setattr(warmup, "kernels_cached", lambda: True)
     assert warmup.warm_up() is False
 
 
@@ -56,8 +57,28 @@ def test_prepare_announces_a_compile_and_times_it(monkeypatch):
     # A process without the kernels and a cold cache: the notice comes first.
     monkeypatch.setattr(batch, "_COMPILED", [])
     monkeypatch.setattr(warmup, "kernels_cached", lambda: False)
+    compiled_parts = []
+    monkeypatch.setattr(warmup, "compile_part", compiled_parts.append)
     seconds = warmup.prepare(None, notices.append)
     assert notices == [warmup.COMPILE_NOTICE] and seconds > 0.0
     assert len(batch._COMPILED) == 2
+    # The first-class functions the kernel takes are loaded here too, not at
+    # the first run (where a stale index would compile them unannounced).
+    assert compiled_parts == list(warmup.PARTS)
     # The scipy reference engine has no kernels of its own to prepare.
     assert warmup.prepare("reference", notices.append) == 0.0 and len(notices) == 1
+
+
+def test_prepare_time_announces_the_time_domain_compile(monkeypatch):
+    from airsusp.engine import batch_time
+
+    notices = []
+    monkeypatch.setattr(batch_time, "_COMPILED", [])
+    monkeypatch.setattr(warmup, "time_kernel_cached", lambda: False)
+    assert warmup.prepare("batch", notices.append, kind="time") > 0.0
+    assert notices == [warmup.TIME_COMPILE_NOTICE]
+    assert batch_time._COMPILED[0].signatures  # compiled (or loaded): the runs compile nothing
+    assert warmup.prepare("batch", notices.append, kind="time") == 0.0 and len(notices) == 1
+    assert warmup.prepare("reference", notices.append, kind="time") == 0.0
+    with pytest.raises(ValueError, match="time"):
+        warmup.prepare("batch", kind="periodic")

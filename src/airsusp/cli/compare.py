@@ -31,6 +31,7 @@ from airsusp.cli.common import (
     echo_err,
     parse_number,
 )
+from airsusp.cli.progress import prepare_engine
 from airsusp.errors import ParameterError
 from airsusp.models import MODELS
 from airsusp.results_folder import ResultsFolder
@@ -365,6 +366,7 @@ def compare_command(
                              _valves(valves), start_s, rate, tolerance, limit)
     folder = ResultsFolder(out, overwrite=overwrite)
     folder.check()
+    prepare_engine(engine, kind="time", quiet=quiet)  # a first compile: notice, own phase
     with tqdm(total=study.runs, file=sys.stderr, disable=quiet, unit="run",
               dynamic_ncols=True, desc="compare", mininterval=0.2) as bar:
         dataset = run_road_study(study, engine, progress=bar.update)

@@ -17,7 +17,7 @@ import threading
 import time
 from typing import Any
 
-__all__ = ["RunProgress"]
+__all__ = ["RunProgress", "prepare_engine"]
 
 
 class RunProgress:
@@ -102,3 +102,15 @@ class RunProgress:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def prepare_engine(engine: str | None, kind: str = "steady", quiet: bool = False) -> float:
+    """Compile or load an engine's kernels before the runs, saying so on stderr.
+
+    :func:`airsusp.engine.warmup.prepare` in a compile phase of its own
+    (:class:`RunProgress`); returns its seconds.
+    """
+    from airsusp.engine.warmup import prepare
+
+    with RunProgress(quiet=quiet) as phase:
+        return prepare(engine, notify=phase.notice, kind=kind)

@@ -16,6 +16,7 @@ from airsusp.cli.common import (
     echo_err,
     parse_number,
 )
+from airsusp.cli.progress import prepare_engine
 from airsusp.engine.cases import AXLE_INPUTS, axle_tracks
 from airsusp.engine.timedomain import TIME_ENGINES
 from airsusp.errors import ParameterError
@@ -94,6 +95,7 @@ def simulate_command(
         excitation = parse_road(road, speed_m_s, duration_s, seed=seed_n)
     else:
         excitation = build_excitation(input_kind, frequency_hz, amplitude_m)
+    prepare_engine(engine, kind="time")  # a first compile: its notice, then the run
     result = simulate(params, excitation, duration_s, controller=controller, model=model,
                       sample_rate=rate, engine=engine, tracks=tracks)
     dataset = result.to_dataset()

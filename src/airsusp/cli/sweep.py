@@ -18,6 +18,7 @@ import typer
 from airsusp.cli import cluster
 from airsusp.cli.app import app
 from airsusp.cli.common import OVERWRITE_OPTION, echo_err, parse_number
+from airsusp.cli.progress import prepare_engine
 from airsusp.cli.reproduce import run_and_write
 from airsusp.engine.dispatch import ENGINES
 from airsusp.errors import ParameterError
@@ -114,6 +115,8 @@ def run_road_and_write(study, out: Path, engine: str | None, quiet: bool,
     check_run_count(study.runs, max_runs)
     start = time.perf_counter()
     with cluster.distributed_engine([study], out, *cluster_options) as runner:
+        if runner is None:  # in-process: a first compile gets its notice and phase
+            prepare_engine(engine, kind="time", quiet=quiet)
         with tqdm(total=study.runs, file=sys.stderr, disable=quiet, unit="run",
                   dynamic_ncols=True, desc=study.name, mininterval=0.5) as bar:
             dataset = run_road_study(study, engine, progress=bar.update, runner=runner)

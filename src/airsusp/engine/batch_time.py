@@ -19,6 +19,7 @@ engine (:func:`airsusp.engine.reference.simulate_reference`).
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, fields
 
 import numba
@@ -38,8 +39,8 @@ from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.models.registry import MAX_CHANNELS, MAX_PACKED, MAX_STATES, MAX_TRACKS
 from airsusp.result import SimulationResult
 
-__all__ = ["DEFAULT_RTOL", "channel_extras", "sample_times_for", "simulate_blocks", "start_state",
-           "state_names"]
+__all__ = ["DEFAULT_RTOL", "channel_extras", "compile_kernel", "sample_times_for",
+           "simulate_blocks", "start_state", "state_names"]
 
 #: Default relative tolerance of the compiled time-domain engine [-]
 #: (absolute tolerances are it times each state's scale,
@@ -198,47 +199,91 @@ def _compiled():
     return _COMPILED[0]
 
 
+def compile_kernel() -> None:
+    """Compile (or load from the cache) the block kernel, by one tiny run.
+
+    The kernel takes the same argument types for every case (flat arrays of
+    fixed dtypes), so one short run of any case makes it ready for all.
+    """
+    from airsusp.excitation import Sine
+    from airsusp.params import load_preset
+
+    case = Case(load_preset(), Sine(1.0), "direct", "quarter1")
+    for _ in simulate_blocks([case], 0.01, 200.0):
+        pass
+
+
 def _switch_capacity(duration: float) -> int:
     """Actuations a run may record before it is rerun with a larger buffer [-]."""
     return int(256 + 200.0 * duration)
 
 
-def _run_block(cases: list[Case], starts: list, duration: float, sample_times: np.ndarray,
-               rtol: float, capacity: int) -> Iterator[SimulationResult | PhysicalRangeError]:
-    """Integrate one block; yield each run's result or error, in order.
+@dataclass
+class _Flight:
+    """A block whose kernel has been handed to the kernel thread."""
 
-    Each result is copied out of the block's arrays only when it is taken,
-    so the block's histories are held once (plus the result in hand).
-    """
+    cases: list[Case]
+    starts: list
+    block: _Block
+    outputs: tuple
+    capacity: int
+    done: Future
+
+
+def _launch(pool: ThreadPoolExecutor, cases: list[Case], starts: list, duration: float,
+            sample_times: np.ndarray, rtol: float, capacity: int) -> _Flight:
+    """Pack a block (in this thread) and start its kernel on the kernel thread."""
     block = _pack(cases, starts, rtol)
     count = len(cases)
     width = int(block.n_states.max())
     n_samples = sample_times.size
-    samples = np.empty((count, n_samples, width))
-    inputs = np.zeros((count, n_samples, 2 * MAX_TRACKS))
-    diameters = np.empty((count, n_samples, MAX_CHANNELS))
-    commanded = np.empty((count, n_samples, MAX_CHANNELS))
-    switch_times = np.empty((count, 2, capacity))
-    switch_counts = np.zeros(count, np.int64)
-    initial_modes = np.zeros(count, np.int64)
-    statuses = np.zeros(count, np.int64)
-    violation = np.zeros((count, _MAX_STATES + 1))
-    evaluations = np.zeros(count, np.int64)
-    max_steps = int(5_000_000 + 200_000 * duration)
-    kernel = _compiled()
-    kernel(*(getattr(block, f.name) for f in fields(_Block)), rtol, max_steps, sample_times,
-           samples, inputs, diameters, commanded, switch_times, switch_counts, initial_modes,
-           statuses, violation, evaluations)
-    for i, case in enumerate(cases):
+    outputs = (np.empty((count, n_samples, width)),       # samples
+               np.zeros((count, n_samples, 2 * MAX_TRACKS)),  # inputs
+               np.empty((count, n_samples, MAX_CHANNELS)),    # diameters
+               np.empty((count, n_samples, MAX_CHANNELS)),    # commanded
+               np.empty((count, 2, capacity)),                # switch times
+               np.zeros(count, np.int64),                     # switch counts
+               np.zeros(count, np.int64),                     # initial modes
+               np.zeros(count, np.int64),                     # statuses
+               np.zeros((count, _MAX_STATES + 1)),            # violation
+               np.zeros(count, np.int64))                     # evaluations
+    arguments = (*(getattr(block, f.name) for f in fields(_Block)), rtol,
+                 int(5_000_000 + 200_000 * duration), sample_times, *outputs)
+    threads = numba.get_num_threads()
+
+    def run() -> None:
+        # numba's thread count and chunk size are per calling thread; chunks
+        # of one run balance runs of unequal cost over the threads.
+        numba.set_num_threads(threads)
+        with numba.parallel_chunksize(1):
+            _compiled()(*arguments)
+
+    return _Flight(cases, starts, block, outputs, capacity, pool.submit(run))
+
+
+def _results(pool: ThreadPoolExecutor, flight: _Flight, duration: float,
+             sample_times: np.ndarray, rtol: float
+             ) -> Iterator[SimulationResult | PhysicalRangeError]:
+    """Wait for a block's kernel; yield each run's result or error, in order.
+
+    Each result is copied out of the block's arrays only when it is taken,
+    so the block's histories are held once (plus the result in hand).
+    """
+    flight.done.result()
+    (samples, inputs, diameters, commanded, switch_times, switch_counts, initial_modes,
+     statuses, violation, _) = flight.outputs
+    block = flight.block
+    for i, case in enumerate(flight.cases):
         status = int(statuses[i])
         names = state_names(case)
         n = len(names)
         if status == STATUS_SWITCHES_FULL:
-            yield from _run_block([case], [starts[i]], duration, sample_times, rtol,
-                                  capacity * 8)
+            yield from _results(pool, _launch(pool, [case], [flight.starts[i]], duration,
+                                              sample_times, rtol, flight.capacity * 8),
+                                duration, sample_times, rtol)
             continue
         if status == STATUS_QUEUE_FULL:
-            yield _reference(case, duration, sample_times, starts[i])
+            yield _reference(case, duration, sample_times, flight.starts[i])
             continue
         if status != 0:
             yield PhysicalRangeError.from_status(
@@ -316,17 +361,40 @@ def sample_times_for(duration: float, sample_rate: float) -> np.ndarray:
     return np.arange(count) / sample_rate
 
 
+def _blocks(cases: Iterable[Case], initial_states, size: int) -> Iterator[tuple[list, list]]:
+    """The cases and their start states in lists of ``size`` (the last may be shorter)."""
+    starts_iter = iter(initial_states) if initial_states is not None else None
+    pending: list[Case] = []
+    starts: list = []
+    for case in cases:
+        given = next(starts_iter) if starts_iter is not None else None
+        pending.append(case)
+        starts.append(start_state(case, given))
+        if len(pending) == size:
+            yield pending, starts
+            pending, starts = [], []
+    if pending:
+        yield pending, starts
+
+
 def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
                     rtol: float = DEFAULT_RTOL, block_size: int | None = None,
                     initial_states: Iterable[np.ndarray | None] | None = None,
                     ) -> Iterator[SimulationResult | PhysicalRangeError]:
     """Time histories of many cases on the compiled engine, one block at a time.
 
+    The kernel of a block runs on a thread of its own (it releases the GIL)
+    while this thread takes the next block's cases (building their roads),
+    packs them, and hands out the previous block's results (the caller
+    reduces them meanwhile): the cores are not idle while Python works.
+    At most two blocks' histories are held: the one computed and the one
+    handed out. A run's numbers do not depend on this.
+
     Parameters
     ----------
     cases : iterable of Case
         Runs (any excitation, valve law and model); consumed lazily, one
-        block at a time.
+        block ahead of the results handed out.
     duration : float
         Simulated time of each run [s].
     sample_rate : float
@@ -342,19 +410,33 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
     ------
     SimulationResult or PhysicalRangeError
         Each run's history, or the error that stopped it, in case order.
+        An error raised while taking the cases is raised after the results
+        of the blocks taken before it.
     """
     size = block_size or 12 * numba.get_num_threads()
     times = sample_times_for(duration, sample_rate)
-    starts_iter = iter(initial_states) if initial_states is not None else None
-    pending: list[Case] = []
-    starts: list = []
-    for case in cases:
-        given = next(starts_iter) if starts_iter is not None else None
-        pending.append(case)
-        starts.append(start_state(case, given))
-        if len(pending) == size:
-            yield from _run_block(pending, starts, duration, times, rtol,
-                                  _switch_capacity(duration))
-            pending, starts = [], []
-    if pending:
-        yield from _run_block(pending, starts, duration, times, rtol, _switch_capacity(duration))
+    capacity = _switch_capacity(duration)
+    blocks = _blocks(cases, initial_states, size)
+    first = next(blocks, None)
+    if first is None:
+        return
+    # One kernel thread per call: this call's kernels never run at the same
+    # time as each other (numba's workqueue layer forbids it).
+    pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="airsusp-time")
+    try:
+        flight = _launch(pool, *first, duration, times, rtol, capacity)
+        while flight is not None:
+            error = None
+            try:
+                following = next(blocks, None)
+            except Exception as exc:  # raised after this block's results, in case order
+                following, error = None, exc
+            flight.done.result()
+            queued = (None if following is None
+                      else _launch(pool, *following, duration, times, rtol, capacity))
+            yield from _results(pool, flight, duration, times, rtol)
+            if error is not None:
+                raise error
+            flight = queued
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)

@@ -18,10 +18,16 @@ to turn it off.
 Run a part by hand: ``python -m airsusp.engine.warmup steady``.
 
 :func:`prepare` is what callers use: it makes an engine ready to run in
-this process (compiles or loads its kernels), first calling ``notify`` with
-:data:`COMPILE_NOTICE` when the kernels are not in the cache, and returns
-the seconds it took, so that compile time and simulation time can be
-reported apart. :func:`kernels_cached` tells whether a compile is due.
+this process (compiles or loads every kernel the runs will call: for
+steady states the kernel *and* the first-class functions it is passed, for
+time histories the time-domain kernel), first calling ``notify`` with
+:data:`COMPILE_NOTICE` (:data:`TIME_COMPILE_NOTICE`) when they are not in
+the cache, and returns the seconds it took, so that compile time and
+simulation time can be reported apart and no compile is left, unannounced,
+for the first run. :func:`kernels_cached` and :func:`time_kernel_cached`
+tell whether a compile is due. The time-domain kernel is not part of the
+parallel warm-up: on two cores a third process would slow the steady-state
+parts that every frequency command waits for.
 """
 
 from __future__ import annotations
@@ -33,7 +39,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["COMPILE_NOTICE", "PARTS", "compile_part", "kernels_cached", "prepare", "warm_up"]
+__all__ = ["COMPILE_NOTICE", "PARTS", "TIME_COMPILE_NOTICE", "compile_part", "kernels_cached",
+           "prepare", "time_kernel_cached", "warm_up"]
 
 #: What a caller is told before the batch engine compiles (an empty kernel cache).
 COMPILE_NOTICE = "compiling the batch engine, first run only (~20 s)\u2026"
@@ -88,7 +95,10 @@ def warm_up() -> bool:
     if not sys.executable or getattr(sys, "frozen", False):
         return False  # embedded or frozen: sys.executable is not this Python
     marker = _marker()
-    if marker.exists():
+    if marker.exists() and kernels_cached():
+        # (A marker alone is not enough: a checkout or merge that rewrites a
+        # kernel's source file with the same text keeps this cache folder
+        # but makes numba's index of that file stale.)
         return False
     # The parts must not start a warm-up of their own, and must import this
     # very airsusp (the same sources, hence the same cache folder).
@@ -132,16 +142,18 @@ def kernels_cached() -> bool:
     :mod:`airsusp._numba_cache`); an index that is missing, unreadable or
     made for other sources means a compile.
     """
+    return all(_cached(function) for function in _kernel_functions())
+
+
+def _cached(function) -> bool:
+    """Whether numba's on-disk index of ``function`` holds a compiled version."""
     from numba.core.caching import FunctionCache
 
-    for function in _kernel_functions():
-        try:
-            index = FunctionCache(function)._cache_file._load_index()
-        except Exception:  # no cache locator, unreadable index: a compile is due
-            return False
-        if not index:
-            return False
-    return True
+    try:
+        index = FunctionCache(function)._cache_file._load_index()
+    except Exception:  # no cache locator, unreadable index: a compile is due
+        return False
+    return bool(index)
 
 
 def _prepare_batch(notify: Callable[[str], None] | None) -> bool:
@@ -152,26 +164,61 @@ def _prepare_batch(notify: Callable[[str], None] | None) -> bool:
     if notify is not None and not kernels_cached():
         notify(COMPILE_NOTICE)
     batch._compiled()
+    # The kernel takes the steady-state search and the two integrators as
+    # first-class functions, compiled (or loaded) when first passed: do it
+    # here, so that no compile is left for the first run (where a stale
+    # index of one of them would compile silently).
+    for part in PARTS:
+        compile_part(part)
     return True
 
 
-#: Engines with compiled kernels to make ready before their first run, by name: each
-#: step returns whether it had anything to do in this process.
-_PREPARE = {"batch": _prepare_batch}
+#: What a caller is told before the time-domain kernel compiles.
+TIME_COMPILE_NOTICE = ("compiling the time-domain engine, first run only "
+                       "(~40 s of CPU)\u2026")
 
 
-def prepare(engine: str | None = None, notify: Callable[[str], None] | None = None) -> float:
+def time_kernel_cached() -> bool:
+    """Whether the time-domain kernel (:mod:`airsusp.engine.batch_time`) is in the cache."""
+    from airsusp.engine import batch_time
+
+    return _cached(batch_time._kernel)
+
+
+def _prepare_time(notify: Callable[[str], None] | None) -> bool:
+    from airsusp.engine import batch_time
+
+    if batch_time._COMPILED and batch_time._COMPILED[0].signatures:
+        return False
+    if notify is not None and not time_kernel_cached():
+        notify(TIME_COMPILE_NOTICE)
+    batch_time.compile_kernel()
+    return True
+
+
+#: Engines with compiled kernels to make ready before their first run, by
+#: (name, kind of run): each step returns whether it had anything to do in this process.
+_PREPARE = {("batch", "steady"): _prepare_batch, ("batch", "time"): _prepare_time}
+
+
+def prepare(engine: str | None = None, notify: Callable[[str], None] | None = None,
+            kind: str = "steady") -> float:
     """Make an engine ready to run in this process: compile, or load, its kernels.
 
     Parameters
     ----------
     engine : str, optional
-        Engine name (:data:`airsusp.engine.dispatch.ENGINES`); default the
-        default engine. An engine without compiled kernels of its own
-        (``reference``) needs nothing.
+        Engine name (:data:`airsusp.engine.dispatch.ENGINES`, or of
+        :data:`airsusp.engine.timedomain.TIME_ENGINES` for ``kind="time"``);
+        default the default engine. An engine without compiled kernels of
+        its own (``reference``) needs nothing.
     notify : callable, optional
-        Called with :data:`COMPILE_NOTICE` before a compile (the kernels
-        are not in the cache), before the wait starts.
+        Called with :data:`COMPILE_NOTICE` (:data:`TIME_COMPILE_NOTICE`)
+        before a compile (the kernels are not in the cache), before the
+        wait starts.
+    kind : str
+        ``steady`` (steady states: the search, both integrators and their
+        kernel) or ``time`` (time histories: the time-domain kernel).
 
     Returns
     -------
@@ -182,7 +229,9 @@ def prepare(engine: str | None = None, notify: Callable[[str], None] | None = No
     """
     from airsusp.engine.dispatch import DEFAULT_ENGINE
 
-    step = _PREPARE.get(engine or DEFAULT_ENGINE)
+    if kind not in ("steady", "time"):
+        raise ValueError(f"unknown kind {kind!r}; 'steady' or 'time'")
+    step = _PREPARE.get((engine or DEFAULT_ENGINE, kind))
     if step is None:
         return 0.0
     start = time.perf_counter()
