@@ -100,6 +100,33 @@ def test_thread_count_does_not_change_a_bit(paper):
         assert np.array_equal(a.valve_diameter, b.valve_diameter)
 
 
+def test_blocks_overlap_but_results_and_errors_keep_case_order(paper):
+    # A block's kernel runs on its own thread while the next block's cases are
+    # taken: the numbers are those of one run at a time, and an error raised
+    # while taking the cases comes after the results of the blocks before it.
+    cases = [Case(paper, Sine(f, 0.012), law) for f in (1.1, 1.7)
+             for law in ("direct", "fixed", "skyhook")]
+    alone = [next(simulate_many([c], 0.3, 200.0))[1] for c in cases]
+    together = [r for _, r in simulate_many(iter(cases), 0.3, 200.0, block_size=2)]
+    for a, b in zip(alone, together, strict=True):
+        for name in a.states:
+            assert np.array_equal(a.states[name], b.states[name])
+
+    def failing():
+        yield from cases[:3]
+        raise ParameterError("road", "x", "a road")
+
+    seen = []
+    with pytest.raises(ParameterError, match="road"):
+        for index, _ in simulate_many(failing(), 0.3, 200.0, block_size=2):
+            seen.append(index)
+    assert seen == [0, 1]  # the full first block; the half-taken second never runs
+    # A caller that stops early leaves no kernel running behind it.
+    runs = simulate_many(iter(cases), 0.3, 200.0, block_size=2)
+    next(runs)
+    runs.close()
+
+
 def test_air_mass_is_conserved_along_a_road_run(paper):
     # docs/model.md [2.5]: m_sp + m_r is constant for any valve opening.
     road = parse_road("iso8608:D", 20.0, 2.0)

@@ -299,25 +299,34 @@ def response_value(problem, t, y):
                           problem[2])
 
 
-@njit(cache=True, _nrt=True)
+@njit(cache=True, _nrt=False)
 def raw_factors(problem, t, y, out):
     """The two factors of each channel's switching function at (t, y) into ``out``.
 
-    No hysteresis; channel c's are ``out[2c], out[2c + 1]``.
+    No hysteresis; channel c's are ``out[2c], out[2c + 1]``. Called at every
+    accepted step and root-finder iteration: no reference counts here (they
+    were 14 % of a switching law's road run); only the ADD law, which needs
+    a scratch row, goes through a function that allocates.
     """
+    if problem[1] == ADD:
+        _add_factors(problem, t, y, out)
+        return
     channels = problem[_CHANNELS]
     inputs = input_values(problem, t)
-    if problem[1] == ADD:
-        # z'' does not depend on the valve opening: any mode gives it. Only
-        # this law allocates (the other laws' path stays free of the heap).
-        scratch = np.empty(y.shape[0])
-        derivative(problem, t, y, scratch, MODE_ZERO)
-        inputs = input_values(problem, t)
-        for c in range(channels.shape[0] // 2):
-            _channel_factors(problem, c, y, inputs, scratch[channels[2 * c]], out)
-    else:
-        for c in range(channels.shape[0] // 2):
-            _channel_factors(problem, c, y, inputs, 0.0, out)
+    for c in range(channels.shape[0] // 2):
+        _channel_factors(problem, c, y, inputs, 0.0, out)
+
+
+@njit(cache=True, _nrt=True)
+def _add_factors(problem, t, y, out):
+    """The ADD law's factors: they take z'' from a derivative into a scratch row."""
+    channels = problem[_CHANNELS]
+    # z'' does not depend on the valve opening: any mode gives it.
+    scratch = np.empty(y.shape[0])
+    derivative(problem, t, y, scratch, MODE_ZERO)
+    inputs = input_values(problem, t)
+    for c in range(channels.shape[0] // 2):
+        _channel_factors(problem, c, y, inputs, scratch[channels[2 * c]], out)
 
 
 @njit(cache=True, inline="always")

@@ -402,7 +402,7 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
     rtol : float
         Relative tolerance [-] (absolute: rtol times each state's scale).
     block_size : int, optional
-        Runs per kernel call; default 12 per thread.
+        Runs per kernel call; default 8 per thread (two blocks are held at a time).
     initial_states : iterable of ndarray or None, optional
         Start state of each run (None: static equilibrium).
 
@@ -413,7 +413,7 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
         An error raised while taking the cases is raised after the results
         of the blocks taken before it.
     """
-    size = block_size or 12 * numba.get_num_threads()
+    size = block_size or 8 * numba.get_num_threads()
     times = sample_times_for(duration, sample_rate)
     capacity = _switch_capacity(duration)
     blocks = _blocks(cases, initial_states, size)

@@ -127,7 +127,7 @@ def simulate_many(cases: Iterable[Case], duration: float, sample_rate: float = 1
     progress : callable, optional
         Called with the number of runs finished since its last call.
     block_size : int, optional
-        Runs per compiled kernel call (batch engine); default 12 per thread.
+        Runs per compiled kernel call (batch engine); default 8 per thread.
     initial_states : iterable of ndarray or None, optional
         Start state of each run (None: static equilibrium, Eq. (21)).
     method : str
