@@ -6,9 +6,11 @@ excitation: sampled tables are padded per block and passed sliced to their
 own length), integrates the block with one compiled kernel (``numba.prange``
 over its runs, each run by one thread from its own data only, so the
 numbers do not depend on the thread count or on the other runs) and yields
-each run's :class:`~airsusp.result.SimulationResult` in order. Only the
-block in flight holds time histories: memory is bounded by the block size,
-not by the number of runs.
+each run's :class:`~airsusp.result.SimulationResult` in order. The kernel
+runs on a thread of its own while the calling thread prepares the next
+block and hands out the previous one's results; only those two blocks hold
+time histories: memory is bounded by the block size, not by the number of
+runs.
 
 The integration of one run is :func:`airsusp.engine.batch_history.run_history`
 (Dormand-Prince 5(4) with located switches and the valve's delay and
