@@ -210,7 +210,7 @@ def compile_kernel() -> None:
     from airsusp.excitation import Sine
     from airsusp.params import load_preset
 
-    case = Case(load_preset(), Sine(1.0), "direct", "quarter1")
+    case = Case(load_preset(), Sine(1.0), "direct")  # the default model
     for _ in simulate_blocks([case], 0.01, 200.0):
         pass
 
