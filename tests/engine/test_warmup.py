@@ -63,7 +63,7 @@ def test_prepare_announces_a_compile_and_times_it(monkeypatch):
     assert notices == [warmup.COMPILE_NOTICE] and seconds > 0.0
     assert len(batch._COMPILED) == 2
     # The first-class functions the kernel takes are loaded here too, not at
-    # the first run (where a stale index would compile them unannounced).
+    # the first run (where one the warm-up did not cache would compile unannounced).
     assert compiled_parts == list(warmup.PARTS)
     # The scipy reference engine has no kernels of its own to prepare.
     assert warmup.prepare("reference", notices.append) == 0.0 and len(notices) == 1

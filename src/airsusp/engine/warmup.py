@@ -96,9 +96,8 @@ def warm_up() -> bool:
         return False  # embedded or frozen: sys.executable is not this Python
     marker = _marker()
     if marker.exists() and kernels_cached():
-        # (A marker alone is not enough: a checkout or merge that rewrites a
-        # kernel's source file with the same text keeps this cache folder
-        # but makes numba's index of that file stale.)
+        # (A marker alone is not enough: a part may have been given up, or
+        # killed, after an earlier warm-up wrote it.)
         return False
     # The parts must not start a warm-up of their own, and must import this
     # very airsusp (the same sources, hence the same cache folder).
@@ -166,8 +165,8 @@ def _prepare_batch(notify: Callable[[str], None] | None) -> bool:
     batch._compiled()
     # The kernel takes the steady-state search and the two integrators as
     # first-class functions, compiled (or loaded) when first passed: do it
-    # here, so that no compile is left for the first run (where a stale
-    # index of one of them would compile silently).
+    # here, so that no compile is left for the first run (where one the
+    # warm-up did not cache would compile unannounced).
     for part in PARTS:
         compile_part(part)
     return True
