@@ -303,7 +303,10 @@ def response_value(problem, t, y):
 def raw_factors(problem, t, y, out):
     """The two factors of each channel's switching function at (t, y) into ``out``.
 
-    No hysteresis; channel c's are ``out[2c], out[2c + 1]``.
+    No hysteresis; channel c's are ``out[2c], out[2c + 1]``. Called at every
+    accepted step and root-finder iteration: no reference counts here (they
+    were 14 % of a switching law's road run); only the ADD law, which needs
+    a scratch row, goes through a function that allocates.
     """
     if problem[1] == ADD:
         _add_factors(problem, t, y, out)
@@ -316,10 +319,9 @@ def raw_factors(problem, t, y, out):
 
 @njit(cache=True, _nrt=True)
 def _add_factors(problem, t, y, out):
-    """:func:`raw_factors` of the ADD law, which needs z'' (reference counted: it allocates)."""
+    """The ADD law's factors: they take z'' from a derivative into a scratch row."""
     channels = problem[_CHANNELS]
-    # z'' does not depend on the valve opening: any mode gives it. Only
-    # this law allocates (the other laws' path stays free of the heap).
+    # z'' does not depend on the valve opening: any mode gives it.
     scratch = np.empty(y.shape[0])
     derivative(problem, t, y, scratch, MODE_ZERO)
     inputs = input_values(problem, t)
