@@ -43,7 +43,7 @@ __all__ = ["COMPILE_NOTICE", "PARTS", "TIME_COMPILE_NOTICE", "compile_part", "ke
            "prepare", "time_kernel_cached", "warm_up"]
 
 #: What a caller is told before the batch engine compiles (an empty kernel cache).
-COMPILE_NOTICE = "compiling the batch engine, first run only (~20 s)\u2026"
+COMPILE_NOTICE = "compiling the batch engine, first run only (about a minute on 2 cores)\u2026"
 
 #: The parts compiled in parallel, by name.
 PARTS = ("steady", "integrators")
@@ -223,7 +223,7 @@ def prepare(engine: str | None = None, notify: Callable[[str], None] | None = No
     -------
     float
         Wall time spent compiling or loading the kernels in this call [s]:
-        the first compile (20-35 s), loading them from the cache (0.1-1 s),
+        the first compile (about a minute on 2 cores), loading them from the cache (0.1-1 s),
         or 0 when this process has them already.
     """
     from airsusp.engine.dispatch import DEFAULT_ENGINE
