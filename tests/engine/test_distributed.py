@@ -80,6 +80,28 @@ def test_dask_engine_by_name(client, paper):
     np.testing.assert_array_equal(by_dask.values, by_batch.values)
 
 
+def test_a_half_car_case_keeps_its_tracks_and_output_on_dask(client):
+    # A pitch input (rear track in anti-phase) and the pitch response: shipped
+    # to the worker with the case, not replaced by a rig's heave and bounce.
+    from airsusp.engine.cases import Case, axle_tracks
+    from airsusp.engine.dispatch import run_steady_states
+    from airsusp.models import get_model
+    from airsusp.params import load_preset
+
+    car = load_preset("halfcar-passenger-car")
+    tracks = axle_tracks(get_model("halfcar").input_offsets(car), "pitch")
+    cases = [Case(car, airsusp.Sine(f), "fixed", "halfcar", tracks=tracks, output="pitch")
+             for f in (1.0, 1.4)]
+    in_process = run_steady_states(cases, engine="batch")
+    with client.as_current():
+        on_dask = run_steady_states(cases, engine="dask")
+    for a, b in zip(in_process, on_dask, strict=True):
+        np.testing.assert_array_equal(a.transmissibility, b.transmissibility)
+    heave = run_steady_states([Case(car, airsusp.Sine(1.0), "fixed", "halfcar")],
+                              engine="batch")[0]
+    assert not np.allclose(heave.transmissibility, in_process[0].transmissibility)
+
+
 def test_a_killed_worker_loses_no_chunk(study, in_process, client, tmp_path):
     runner = DaskRunner(client, store=tmp_path / "k.zarr", key=store_key([study]),
                         chunk_size=3)

@@ -466,7 +466,10 @@ class DaskRunner:
         # change what the chunks compute.
         options = BatchOptions.from_options(options)
         lines = max((np.asarray(c.excitation.lines).size for c in cases), default=1)
-        payload = [(c.params, c.excitation, c.controller.name, c.model.name) for c in cases]
+        # Every field of the case: a multi-track model's tracks and the
+        # response it reports change what a run computes.
+        payload = [(c.params, c.excitation, c.controller.name, c.model.name, c.tracks,
+                    c.output) for c in cases]
         fields, errors = self.map_runs(
             len(cases), functools.partial(_steady_chunk, options=options, lines=lines),
             lambda indices: [payload[i] for i in indices], progress,
