@@ -554,9 +554,6 @@ def comfort_metrics(result, start: float = 0.0, curve: str = "Wk",
                                               result.input_velocity, result.parameters)
         tyre_rms = rms(tyre[keep], t)
         load_coefficient = tyre_rms / (supported_mass * STANDARD_GRAVITY)
-    switches = np.asarray(result.switch_times, dtype=float)
-    count = int(np.count_nonzero((switches >= t[0]) & (switches <= t[-1])))
-    span = float(t[-1] - t[0])
     aw = weighted[keep]
     power = throttling_power(mass_flow[keep], result.states["spring_pressure"][keep],
                              result.states["reservoir_pressure"][keep],
@@ -565,25 +562,41 @@ def comfort_metrics(result, start: float = 0.0, curve: str = "Wk",
     if travel_limit is not None:
         exceedance, exceedances = travel_exceedance(travel, travel_limit)
     return ComfortMetrics(
-        weighting=curve,
-        duration=span,
-        weighted_rms_acceleration=rms(aw, t),
-        rms_acceleration=rms(acceleration[keep], t),
-        vibration_dose_value=vibration_dose_value(aw, t),
-        maximum_transient_vibration_value=maximum_transient_vibration_value(aw, t),
-        crest_factor=crest_factor(aw, t),
+        **_shared_figures(result, curve, aw, acceleration[keep], t, power),
         rms_suspension_travel=rms(travel, t),
         peak_suspension_travel=float(np.max(np.abs(travel))),
         rms_dynamic_tyre_load=tyre_rms,
         dynamic_load_coefficient=load_coefficient,
-        valve_switches=count,
-        switch_rate=count / span,
         travel_limit=None if travel_limit is None else float(travel_limit),
         travel_exceedance=exceedance,
         travel_exceedances=exceedances,
-        mean_orifice_power=_integral(power, t) / span,
-        peak_orifice_power=float(np.max(power)),
     )
+
+
+def _shared_figures(result, curve: str, aw: np.ndarray, acceleration: np.ndarray,
+                    t: np.ndarray, power: np.ndarray) -> dict:
+    """The figures every model's metrics share, over the evaluated samples ``t``.
+
+    The weighted acceleration ``aw`` [m/s^2] (ISO 2631-1 r.m.s., VDV, MTVV,
+    crest), the unweighted r.m.s., the valve switches in the span and the
+    mean and peak orifice power [W].
+    """
+    switches = np.asarray(result.switch_times, dtype=float)
+    count = int(np.count_nonzero((switches >= t[0]) & (switches <= t[-1])))
+    span = float(t[-1] - t[0])
+    return {
+        "weighting": curve,
+        "duration": span,
+        "weighted_rms_acceleration": rms(aw, t),
+        "rms_acceleration": rms(acceleration, t),
+        "vibration_dose_value": vibration_dose_value(aw, t),
+        "maximum_transient_vibration_value": maximum_transient_vibration_value(aw, t),
+        "crest_factor": crest_factor(aw, t),
+        "valve_switches": count,
+        "switch_rate": count / span,
+        "mean_orifice_power": _integral(power, t) / span,
+        "peak_orifice_power": float(np.max(power)),
+    }
 
 
 @dataclass(frozen=True)
@@ -638,7 +651,6 @@ def _axle_metrics(result, spec, time: np.ndarray, rate: float, t0: float, curve:
     samples = sample_axles(result, tuple(names))
     keep = time >= t0 - 1e-9 / rate
     t = time[keep]
-    span = float(t[-1] - t[0])
     acceleration = samples.responses[spec.seat_response]
     aw = weighted_acceleration(acceleration, rate, curve)[keep]
     rotation = None
@@ -667,29 +679,17 @@ def _axle_metrics(result, spec, time: np.ndarray, rate: float, t0: float, curve:
                                   axle.gas_constant, axle.temperature)
     if spec.conduit_power is not None:
         power += spec.conduit_power(result.states, run_parameters(result))[keep]
-    switches = np.asarray(result.switch_times, dtype=float)
-    count = int(np.count_nonzero((switches >= t[0]) & (switches <= t[-1])))
     worst_tyre = int(np.argmax(dlc)) if dlc else None
     worst_exceedance = int(np.argmax(fractions)) if fractions else None
     return AxleComfortMetrics(
-        weighting=curve,
-        duration=span,
-        weighted_rms_acceleration=rms(aw, t),
-        rms_acceleration=rms(acceleration[keep], t),
-        vibration_dose_value=vibration_dose_value(aw, t),
-        maximum_transient_vibration_value=maximum_transient_vibration_value(aw, t),
-        crest_factor=crest_factor(aw, t),
+        **_shared_figures(result, curve, aw, acceleration[keep], t, power),
         rms_suspension_travel=max(travel_rms),
         peak_suspension_travel=max(travel_peak),
         rms_dynamic_tyre_load=None if worst_tyre is None else tyre_rms[worst_tyre],
         dynamic_load_coefficient=None if worst_tyre is None else dlc[worst_tyre],
-        valve_switches=count,
-        switch_rate=count / span,
         travel_limit=None if travel_limit is None else float(travel_limit),
         travel_exceedance=None if worst_exceedance is None else fractions[worst_exceedance],
         travel_exceedances=None if worst_exceedance is None else entries[worst_exceedance],
-        mean_orifice_power=_integral(power, t) / span,
-        peak_orifice_power=float(np.max(power)),
         weighted_rms_rotation=rotation,
         axle_rms_suspension_travel=tuple(travel_rms),
         axle_peak_suspension_travel=tuple(travel_peak),
