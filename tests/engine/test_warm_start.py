@@ -127,3 +127,14 @@ def test_switch_off(monkeypatch):
     assert not BatchOptions.from_options(SteadyOptions()).warm_start
     assert not BatchOptions.from_options(None).warm_start
     assert BatchOptions(warm_start=True).warm_start  # explicit options win
+
+
+def test_warm_start_environment_setting_is_0_or_1(monkeypatch):
+    from airsusp.engine.batch import BatchOptions
+    from airsusp.errors import ParameterError
+
+    monkeypatch.setenv("AIRSUSP_WARM_START", "no")
+    with pytest.raises(ParameterError, match="AIRSUSP_WARM_START"):
+        BatchOptions.from_options(None)
+    monkeypatch.setenv("AIRSUSP_WARM_START", "1")
+    assert BatchOptions.from_options(None).warm_start

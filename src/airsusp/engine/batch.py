@@ -142,7 +142,11 @@ class BatchOptions(SteadyOptions):
         """
         if isinstance(options, BatchOptions):
             return options
-        warm = os.environ.get("AIRSUSP_WARM_START", "1").strip() != "0"
+        setting = os.environ.get("AIRSUSP_WARM_START", "1").strip()
+        if setting not in ("0", "1"):
+            raise ParameterError("AIRSUSP_WARM_START", setting,
+                                 "0 (every run starts from rest) or 1 (the default)")
+        warm = setting == "1"
         if options is None:
             return cls(warm_start=warm)
         return cls(**{f.name: getattr(options, f.name) for f in fields(SteadyOptions)},
