@@ -514,12 +514,20 @@ def shoot(system: PeriodicSystem, start: np.ndarray, periods: int = 1,
     iterations = 0
     stalls = 0
     base: MapEvaluation | None = None
+
+    def rows_at(point: np.ndarray) -> np.ndarray:
+        return (central_rows(point, scales, (fd_step,)) if differences == "central"
+                else _forward_rows(point, scales, fd_step))
+
+    ahead: MapEvaluation | None = None  # the map at the rows of x, taken with the step to x
     while iterations < max_iterations:
         iterations += 1
-        rows = (central_rows(x, scales, (fd_step,)) if differences == "central"
-                else _forward_rows(x, scales, fd_step))
-        evaluation = system.evaluate(rows, np.full(len(rows), value), periods)
-        run_periods += len(rows) * periods
+        if ahead is not None:
+            evaluation, ahead = ahead, None
+        else:
+            rows = rows_at(x)
+            evaluation = system.evaluate(rows, np.full(len(rows), value), periods)
+            run_periods += len(rows) * periods
         if evaluation.failed[0]:
             break
         base = evaluation
@@ -536,8 +544,14 @@ def shoot(system: PeriodicSystem, start: np.ndarray, periods: int = 1,
         matrix = np.vstack([scaled, gradients]) if gradients.size else scaled
         step = np.linalg.lstsq(matrix, -residual, rcond=None)[0] * scales
         previous = residual_norm
-        x, residual_norm, spent = _damped_step(system, x, step, value, periods, scales, norms,
-                                               float(np.linalg.norm(residual)))
+        # The full step is usually taken: unless this iteration may be the
+        # last (the iteration limit, or a stall that would stop Newton), its
+        # trial run carries the next iteration's difference rows too (one
+        # engine call instead of two; each row's run is the same either way).
+        look_ahead = iterations < max_iterations and stalls + 1 < max_stalls
+        x, residual_norm, spent, ahead = _damped_step(
+            system, x, step, value, periods, scales, norms, float(np.linalg.norm(residual)),
+            rows_at if look_ahead else None)
         run_periods += spent
         if not (np.all(np.isfinite(x)) and np.isfinite(residual_norm)):
             break
@@ -578,21 +592,29 @@ def _estimate(system: PeriodicSystem, x: np.ndarray, value: float, periods: int,
 
 
 def _damped_step(system: PeriodicSystem, x: np.ndarray, step: np.ndarray, value: float,
-                 periods: int, scales: np.ndarray, norms: np.ndarray, before: float
-                 ) -> tuple[np.ndarray, float, int]:
-    """x + step, halved until the residual norm decreases; (x, residual, periods spent)."""
+                 periods: int, scales: np.ndarray, norms: np.ndarray, before: float,
+                 rows_at=None) -> tuple[np.ndarray, float, int, MapEvaluation | None]:
+    """x + step, halved until the residual norm decreases.
+
+    Returns (x, residual, periods spent, the map at ``rows_at(x)`` or None).
+    With ``rows_at``, the full step's trial is run with the difference rows
+    of the next Newton iteration around it (row 0 the trial itself); that
+    evaluation is handed back when the full step is taken.
+    """
     spent = 0
     fraction = 1.0
     for _ in range(4):
         trial = x + fraction * step
-        evaluation = system.evaluate(trial[None, :], np.array([value]), periods)
-        spent += periods
+        rows = rows_at(trial) if rows_at is not None and fraction == 1.0 else trial[None, :]
+        evaluation = system.evaluate(rows, np.full(len(rows), value), periods)
+        spent += len(rows) * periods
         if not evaluation.failed[0]:
             residual = _residual(system, trial, evaluation.end[0], value, scales, norms)
             if np.linalg.norm(residual) < before or fraction < 0.2:
-                return trial, float(np.max(np.abs(residual[:x.size]))), spent
+                ahead = evaluation if len(rows) > 1 else None
+                return trial, float(np.max(np.abs(residual[:x.size]))), spent, ahead
         fraction *= 0.5
-    return x + fraction * step, np.inf, spent
+    return x + fraction * step, np.inf, spent, None
 
 
 def _lag_distances(boundaries: np.ndarray, max_multiple: int, scales: np.ndarray
@@ -635,7 +657,8 @@ def periodic_orbit(system: PeriodicSystem, start: np.ndarray, max_multiple: int 
                    candidates: int = 3, tolerance: float = 1e-8,
                    fd_step: float = DEFAULT_FD_STEP, rounds: int = 3,
                    settle_system: PeriodicSystem | None = None,
-                   multiples: tuple[int, ...] | None = None) -> PeriodicOrbit | None:
+                   multiples: tuple[int, ...] | None = None,
+                   skip: tuple[int, ...] = ()) -> PeriodicOrbit | None:
     """The stable periodic orbit a run from ``start`` is heading to, or None.
 
     The run is integrated ``settle_periods`` further (default ``2 max_multiple
@@ -682,6 +705,10 @@ def periodic_orbit(system: PeriodicSystem, start: np.ndarray, max_multiple: int 
     multiples : tuple of int, optional
         Shoot for these multiples, in this order, instead of those whose
         lag-k differences stand out [-].
+    skip : tuple of int
+        Multiples not shot for although chosen (an orbit of that period
+        already known clearly unstable, e.g. the forced orbit the batch
+        engine's shooting found; the choice of the others is unchanged) [-].
 
     Returns
     -------
@@ -708,6 +735,8 @@ def periodic_orbit(system: PeriodicSystem, start: np.ndarray, max_multiple: int 
         chosen = (list(multiples) if multiples is not None else
                   _candidates(_lag_distances(boundaries, int(max_multiple), scales), candidates))
         for k in chosen:
+            if k in skip:
+                continue
             orbit = _screened_shot(system, settle_system, here, k, value, tolerance, fd_step)
             spent += orbit.run_periods
             if not orbit.stable:

@@ -46,7 +46,7 @@ from airsusp.analysis import steady_orbits
 from airsusp.control import get_controller
 from airsusp.engine import dispatch
 from airsusp.engine.cases import Case, SteadyOptions, SteadyState
-from airsusp.errors import ParameterError
+from airsusp.errors import ParameterError, require_type
 from airsusp.excitation import Multisine, Sine
 from airsusp.models import get_model
 from airsusp.models.registry import DEFAULT_MODEL
@@ -248,11 +248,12 @@ def frequency_response_values(params: Parameters, frequency: float | Sequence[fl
             raise ParameterError("frequency", None, "one or more frequencies > 0 [Hz]")
         lines = validate_frequencies(frequency)
         cases = [case(Sine(float(f), amplitude)) for f in lines]
-        states = dispatch.run_steady_states(cases, options, engine, progress)
+        states, forced_radius = _steady_states(cases, options, engine, progress)
         if mode != "off":
             states = steady_orbits.decide_period_multiples(
                 cases, states, engine, max((options or SteadyOptions()).max_multiple,
-                                           steady_orbits.DECISION_MAX_MULTIPLE))
+                                           steady_orbits.DECISION_MAX_MULTIPLE),
+                forced_radius)
         if mode == "full":
             states = steady_orbits.orbit_multipliers(cases, states, engine)
         values = np.array([s.transmissibility[0] for s in states])
@@ -280,6 +281,31 @@ def frequency_response_values(params: Parameters, frequency: float | Sequence[fl
         output_unit=response.unit, multipliers=found,
         spectral_radius=None if found is None else np.array(
             [np.nan if m is None else float(np.max(np.abs(m), initial=0.0)) for m in found]))
+
+
+def _steady_states(cases: list[Case], options: SteadyOptions | None, engine: object,
+                   progress: Callable[[int], None] | None
+                   ) -> tuple[list[SteadyState], np.ndarray | None]:
+    """The steady states, and on the batch engine its shooting's spectral radius per case.
+
+    The radius (of the forced orbit where the engine found it unstable)
+    screens the period decision (:func:`~airsusp.analysis.steady_orbits.decide_period_multiples`).
+    """
+    if engine == "batch" and dispatch.ENGINES.data.get("batch") in (
+            "airsusp.engine.batch:run_batch", _batch_runner()):
+        from airsusp.engine.batch import solve_batch
+
+        if options is not None:
+            require_type("options", options, SteadyOptions, "a SteadyOptions or None")
+        run = solve_batch(cases, options or SteadyOptions(), progress)
+        return run.states, run.spectral_radius
+    return dispatch.run_steady_states(cases, options, engine, progress), None
+
+
+def _batch_runner() -> object:
+    from airsusp.engine.batch import run_batch
+
+    return run_batch
 
 
 def _phase(state: SteadyState) -> np.ndarray:

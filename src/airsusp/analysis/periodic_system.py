@@ -173,6 +173,10 @@ class CaseSystem:
 
         self.state_names = state_names(case)
         self._cases: dict[float, Case] = {}
+        # Per parameter value: the state scales and the conserved quantities
+        # at the static equilibrium (asked for at every Newton iteration).
+        self._scales: dict[float, np.ndarray] = {}
+        self._levels: dict[float, np.ndarray] = {}
 
     def with_rtol(self, rtol: float) -> CaseSystem:
         """The same system on another integrator tolerance (e.g. a cheaper one to settle).
@@ -225,6 +229,8 @@ class CaseSystem:
         check_memoryless(new)
         if len(self._cases) > 256:
             self._cases.clear()
+            self._scales.clear()
+            self._levels.clear()
         self._cases[value] = new
         return new
 
@@ -256,7 +262,10 @@ class CaseSystem:
         """
         from airsusp.engine.reference import state_scales
 
-        return state_scales(self.case_at(value))
+        value = float(value)
+        if value not in self._scales:
+            self._scales[value] = np.asarray(state_scales(self.case_at(value)), dtype=float)
+        return self._scales[value].copy()
 
     def equilibrium(self, value: float) -> np.ndarray:
         """Static equilibrium (Eq. (21)) at a parameter value, the valve at its first opening [SI].
@@ -350,8 +359,11 @@ class CaseSystem:
         values = np.broadcast_to(np.asarray(values, dtype=float), (states.shape[0],))
         out = []
         for x, value in zip(states, values, strict=True):
-            case = self.case_at(float(value))
-            out.append(_invariants(case, x) - _invariants(case, self.equilibrium(value)))
+            value = float(value)
+            case = self.case_at(value)
+            if value not in self._levels:
+                self._levels[value] = _invariants(case, self.equilibrium(value))
+            out.append(_invariants(case, x) - self._levels[value])
         return np.array(out)
 
 

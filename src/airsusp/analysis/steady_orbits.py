@@ -27,16 +27,28 @@ A period-1 response the window test accepted is conclusive already: the
 run converged onto that orbit (or the batch engine's shooting found it
 stable and the run approaching it). :func:`orbit_multipliers` adds the
 multipliers of every periodic state (``airsusp tf --floquet``).
+
+Cost. What the batch engine already knows screens the shooting: where its
+own Newton shooting found the forced (period-1) orbit and its spectral
+radius above ``1 + SCREEN_MARGIN`` (``forced_radius``, the
+:class:`~airsusp.engine.batch.BatchRun` diagnostic), no period-1 orbit is
+shot for again (the decision's own screen would discard that orbit
+unrefined; every other multiple is chosen and shot for as before). The
+points are decided in parallel, one per thread of the compiled engine
+(each point's computation is the same as alone, so the verdicts do not
+depend on the thread count), and a Newton iteration's trial run carries
+the next iteration's difference rows (one engine call instead of two).
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from airsusp.analysis.floquet import floquet, periodic_orbit
+from airsusp.analysis.floquet import SCREEN_MARGIN, floquet, periodic_orbit
 from airsusp.analysis.periodic_system import CaseSystem
 from airsusp.engine.cases import Case, SteadyState
 from airsusp.errors import ParameterError, PhysicalRangeError
@@ -123,14 +135,48 @@ def _start(system: CaseSystem, state: SteadyState) -> np.ndarray:
     return full
 
 
+def _forced_unstable(forced_radius: Sequence[float] | None, i: int) -> bool:
+    """Whether the engine's shooting found point i's forced orbit clearly unstable."""
+    if forced_radius is None:
+        return False
+    radius = float(forced_radius[i])
+    return bool(np.isfinite(radius) and radius > 1.0 + SCREEN_MARGIN)
+
+
+def _each_point(work: Callable[[int], SteadyState | None], points: Sequence[int],
+                engine: object) -> dict[int, SteadyState | None]:
+    """``work(i)`` for every point, one point per thread of the compiled engine.
+
+    The kernels release the GIL; each point's runs are those it has alone,
+    so the results do not depend on the number of threads.
+    """
+    points = list(points)
+    threads = 1
+    if len(points) > 1 and time_engine_for(engine) == "batch":
+        import numba
+
+        from airsusp.engine.batch_time import compile_kernel
+
+        threads = min(numba.get_num_threads(), len(points))
+        if threads > 1:
+            compile_kernel()  # compiled (or loaded) once, before the threads share it
+    if threads <= 1:
+        return {i: work(i) for i in points}
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        return dict(zip(points, pool.map(work, points), strict=True))
+
+
 def decide_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState],
-                            engine: object = None, max_multiple: int = DECISION_MAX_MULTIPLE
+                            engine: object = None, max_multiple: int = DECISION_MAX_MULTIPLE,
+                            forced_radius: Sequence[float] | None = None
                             ) -> list[SteadyState]:
     """The steady states with their period multiples decided by orbit stability (module doc).
 
     Cost: nothing for a period-1 state; for a period-k state (k > 1) a shot
-    for each proper divisor of k (typically 0.1-0.3 s); for a not periodic
-    one 0.2-1 s of shooting on 2 cores (docs/nonlinear-dynamics.md section 2).
+    for each proper divisor of k (none for a divisor 1 whose forced orbit
+    the engine found clearly unstable); for a not periodic one settling and
+    shooting, 0.03-0.3 s per point, points in parallel
+    (docs/nonlinear-dynamics.md section 2).
 
     Parameters
     ----------
@@ -142,6 +188,11 @@ def decide_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState]
         The steady-state engine they came from.
     max_multiple : int
         Longest period looked for, in input periods [-].
+    forced_radius : sequence of float, optional
+        Per case, the spectral radius of the forced orbit the engine's
+        Newton shooting found (:class:`~airsusp.engine.batch.BatchRun`
+        ``spectral_radius``; 0 or NaN: none): above ``1 + SCREEN_MARGIN`` no
+        period-1 orbit is shot for [-].
 
     Returns
     -------
@@ -150,14 +201,23 @@ def decide_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState]
         the orbit, ``final_state`` the orbit's state at t = 0 and
         ``multipliers`` its Floquet multipliers.
     """
-    out = resolve_period_multiples(cases, states, engine, max_multiple)
-    for i, (case, state) in enumerate(zip(cases, out, strict=True)):
+    out = resolve_period_multiples(cases, states, engine, max_multiple, forced_radius)
+    checks = {}
+    for i, state in enumerate(out):
         k = state.period_multiple
         if k is None or k == 1 or state.multipliers is not None:
             continue
-        divisors = tuple(d for d in range(1, k) if k % d == 0)
-        found = _orbit_state(case, state, engine, k, multiples=divisors, settle_periods=2 * k,
-                             rounds=1)
+        skip = (1,) if _forced_unstable(forced_radius, i) else ()
+        divisors = tuple(d for d in range(1, k) if k % d == 0 and d not in skip)
+        if divisors:
+            checks[i] = divisors
+
+    def check(i: int) -> SteadyState | None:
+        k = out[i].period_multiple
+        return _orbit_state(cases[i], out[i], engine, k, multiples=checks[i],
+                            settle_periods=2 * k, rounds=1)
+
+    for i, found in _each_point(check, sorted(checks), engine).items():
         if found is not None:
             out[i] = found
     return out
@@ -188,7 +248,8 @@ def _orbit_state(case: Case, state: SteadyState, engine: object, max_multiple: i
 
 
 def resolve_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState],
-                             engine: object = None, max_multiple: int = 8
+                             engine: object = None, max_multiple: int = 8,
+                             forced_radius: Sequence[float] | None = None
                              ) -> list[SteadyState]:
     """The steady states, those left not periodic decided by a stable orbit where one exists.
 
@@ -203,6 +264,9 @@ def resolve_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState
         reference engine, anything else on the compiled one).
     max_multiple : int
         Largest response period looked for, in input periods [-].
+    forced_radius : sequence of float, optional
+        Per case, the spectral radius of the forced orbit the engine's
+        shooting found (:func:`decide_period_multiples`) [-].
 
     Returns
     -------
@@ -212,10 +276,15 @@ def resolve_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState
         ``multipliers`` its Floquet multipliers.
     """
     out = list(states)
-    for i, (case, state) in enumerate(zip(cases, states, strict=True)):
-        if state.period_multiple is not None:
-            continue
-        found = _orbit_state(case, state, engine, max_multiple)
+    if len(cases) != len(states):
+        raise ParameterError("states", len(states), f"one per case ({len(cases)})")
+
+    def resolve(i: int) -> SteadyState | None:
+        skip = (1,) if _forced_unstable(forced_radius, i) else ()
+        return _orbit_state(cases[i], states[i], engine, max_multiple, skip=skip)
+
+    open_points = [i for i, state in enumerate(states) if state.period_multiple is None]
+    for i, found in _each_point(resolve, open_points, engine).items():
         if found is not None:
             out[i] = found
     return out
