@@ -221,3 +221,29 @@ def test_decision_leaves_models_without_a_period_map_to_the_window_test():
     alone = frequency_response_values(params, [6.0], floquet="off", **args)
     assert decided.period_multiple[0] == alone.period_multiple[0]
     assert decided.H[0] == alone.H[0] and decided.multipliers == (None,)
+
+
+def test_screened_parallel_decision_matches_the_plain_one(paper):
+    # The default decision skips the period-1 shot where the batch engine's
+    # own shooting found the forced orbit unstable (spectral radius above
+    # FORCED_UNSTABLE) and decides the points in parallel. Direct law:
+    # 4.77 Hz (forced radius 0.991: shot, period 1), 6.13 Hz (radius 1.08:
+    # period 5 found by shooting), 9.31 Hz (radius 1.14: stays not periodic).
+    # The screened verdicts, H and orbits equal the unscreened ones, point by
+    # point alone.
+    from airsusp.analysis.steady_orbits import FORCED_UNSTABLE, decide_period_multiples
+    from airsusp.engine.batch import solve_batch
+
+    cases = [Case(paper, Sine(f), get_controller("direct")) for f in (4.7727, 6.1325, 9.3128)]
+    run = solve_batch(cases)
+    assert [s.period_multiple for s in run.states] == [None, None, None]
+    assert run.spectral_radius[0] < 1.0 < FORCED_UNSTABLE < run.spectral_radius[1]
+    screened = decide_period_multiples(cases, run.states, "batch",
+                                       forced_radius=run.spectral_radius)
+    plain = [decide_period_multiples([c], [s], "batch")[0]
+             for c, s in zip(cases, run.states, strict=True)]
+    assert [s.period_multiple for s in screened] == [1, 5, None]
+    for a, b in zip(screened, plain, strict=True):
+        assert a.period_multiple == b.period_multiple
+        assert a.transmissibility[0] == b.transmissibility[0]
+        np.testing.assert_array_equal(a.final_state, b.final_state)

@@ -29,11 +29,12 @@ stable and the run approaching it). :func:`orbit_multipliers` adds the
 multipliers of every periodic state (``airsusp tf --floquet``).
 
 Cost. What the batch engine already knows screens the shooting: where its
-own Newton shooting found the forced (period-1) orbit and its spectral
-radius above ``1 + SCREEN_MARGIN`` (``forced_radius``, the
+own Newton shooting found the forced (period-1) orbit unstable, its
+spectral radius above :data:`FORCED_UNSTABLE` (``forced_radius``, the
 :class:`~airsusp.engine.batch.BatchRun` diagnostic), no period-1 orbit is
-shot for again (the decision's own screen would discard that orbit
-unrefined; every other multiple is chosen and shot for as before). The
+shot for again (the decision would find that orbit and reject it, after a
+screening shot and, up to a radius of 1.05, a refinement at 1e-12, in each
+of its rounds; every other multiple is chosen and shot for as before). The
 points are decided in parallel, one per thread of the compiled engine
 (each point's computation is the same as alone, so the verdicts do not
 depend on the thread count), and a Newton iteration's trial run carries
@@ -48,14 +49,15 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from airsusp.analysis.floquet import SCREEN_MARGIN, floquet, periodic_orbit
+from airsusp.analysis.floquet import floquet, periodic_orbit
 from airsusp.analysis.periodic_system import CaseSystem
 from airsusp.engine.cases import Case, SteadyState
 from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.excitation import Sine
 from airsusp.params import Parameters
 
-__all__ = ["DECISION_MAX_MULTIPLE", "FLOQUET_MODES", "SETTLE_RTOL", "decide_period_multiples",
+__all__ = ["DECISION_MAX_MULTIPLE", "FLOQUET_MODES", "FORCED_UNSTABLE", "SETTLE_RTOL",
+           "decide_period_multiples",
            "floquet_mode", "orbit_multipliers", "resolve_period_multiples", "time_engine_for"]
 
 #: Integrator tolerance of the settling before shooting (the shooting itself
@@ -63,6 +65,13 @@ __all__ = ["DECISION_MAX_MULTIPLE", "FLOQUET_MODES", "SETTLE_RTOL", "decide_peri
 SETTLE_RTOL = 1e-9
 #: Longest response period a stable orbit is looked for with, in input periods (issue 15) [-].
 DECISION_MAX_MULTIPLE = 12
+#: A forced orbit whose spectral radius from the batch engine's shooting
+#: exceeds this is not shot for again by the decision [-]. The engine takes
+#: that radius from a fresh finite-difference Jacobian (above 0.97); the
+#: decision's own shots of the same orbits agree with it to 0.006 (direct
+#: law, 5.2-30 Hz: 1.024/1.024, 1.118/1.124, 1.136/1.136), and an orbit
+#: above 1 is rejected by the decision whatever its radius.
+FORCED_UNSTABLE = 1.02
 #: What the steady states of a stepped sine get: ``off`` the window test alone,
 #: ``decide`` (default) :func:`decide_period_multiples`, ``full`` that and the
 #: multipliers of every periodic state.
@@ -140,15 +149,16 @@ def _forced_unstable(forced_radius: Sequence[float] | None, i: int) -> bool:
     if forced_radius is None:
         return False
     radius = float(forced_radius[i])
-    return bool(np.isfinite(radius) and radius > 1.0 + SCREEN_MARGIN)
+    return bool(np.isfinite(radius) and radius > FORCED_UNSTABLE)
 
 
 def _each_point(work: Callable[[int], SteadyState | None], points: Sequence[int],
                 engine: object) -> dict[int, SteadyState | None]:
     """``work(i)`` for every point, one point per thread of the compiled engine.
 
-    The kernels release the GIL; each point's runs are those it has alone,
-    so the results do not depend on the number of threads.
+    The kernels release the GIL; each worker runs its kernels on one
+    thread. Each point's runs are those it has alone, so the results do not
+    depend on the number of threads.
     """
     points = list(points)
     threads = 1
@@ -162,8 +172,15 @@ def _each_point(work: Callable[[int], SteadyState | None], points: Sequence[int]
             compile_kernel()  # compiled (or loaded) once, before the threads share it
     if threads <= 1:
         return {i: work(i) for i in points}
+
+    def alone(i: int) -> SteadyState | None:
+        import numba
+
+        numba.set_num_threads(1)  # this worker's kernels: the threads are the workers
+        return work(i)
+
     with ThreadPoolExecutor(max_workers=threads) as pool:
-        return dict(zip(points, pool.map(work, points), strict=True))
+        return dict(zip(points, pool.map(alone, points), strict=True))
 
 
 def decide_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState],
@@ -191,8 +208,8 @@ def decide_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState]
     forced_radius : sequence of float, optional
         Per case, the spectral radius of the forced orbit the engine's
         Newton shooting found (:class:`~airsusp.engine.batch.BatchRun`
-        ``spectral_radius``; 0 or NaN: none): above ``1 + SCREEN_MARGIN`` no
-        period-1 orbit is shot for [-].
+        ``spectral_radius``; 0 or NaN: none): above :data:`FORCED_UNSTABLE`
+        no period-1 orbit is shot for [-].
 
     Returns
     -------
