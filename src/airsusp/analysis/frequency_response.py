@@ -21,7 +21,8 @@ a point left not periodic gets the period, H and phase of the stable orbit
 multipliers; a period-k point (k > 1) is checked for a stable orbit of a
 divisor of k. Without such an orbit it stays not periodic (quasi-periodic or
 chaotic: ``airsusp atlas`` tells which). A fixed valve costs nothing extra
-(its window test is conclusive); an undecided switching-law point 0.2-1 s
+(its window test is conclusive); an undecided switching-law point 0.03-0.3 s,
+screened by the batch engine's own shooting and decided in parallel
 (docs/nonlinear-dynamics.md section 2). ``floquet="full"`` (or True;
 ``airsusp tf --floquet``) adds the multipliers of every periodic point
 (coordinate ``spectral_radius``); ``floquet="off"`` (or False; ``airsusp tf
