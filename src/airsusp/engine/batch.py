@@ -44,7 +44,7 @@ from airsusp.engine.batch_integrator import ADVANCE_TYPE, advance, make_problem
 from airsusp.engine.batch_radau import advance_radau
 from airsusp.engine.cases import Case, SteadyOptions, SteadyState
 from airsusp.engine.chains import warm_start_chains
-from airsusp.engine.reference import state_scales
+from airsusp.engine.reference import input_scales, scales_from_terms, state_scale_terms
 from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.models.registry import MAX_PACKED, MAX_STATES, MAX_TRACKS, MODELS
 
@@ -200,20 +200,32 @@ class BatchRun:
 
 def _error_scale(case: Case) -> np.ndarray:
     """Characteristic amplitude of each state for the error control [SI]."""
-    amplitudes, frequencies = (np.abs(np.asarray(a, dtype=float))
-                               for a in case.excitation.arrays()[:2])
-    stroke = float(amplitudes.sum())
-    speed = float((amplitudes * 2.0 * np.pi * frequencies).sum())
-    swing = 0.0
+    stroke, speed = input_scales(case.excitation)
+    return _error_scale_from(_error_scale_terms(case), stroke, speed)
+
+
+def _error_scale_terms(case: Case) -> tuple:
+    """What :func:`_error_scale` takes from a case besides its input (per channel
+    ``(P_e, n P_e |dV/dh|, V_e)``, the state units, the lagging valves' scale)."""
+    channels = []
     for p in case.channel_parameters:
         volume, slope, _ = p.geometry.evaluate(p.design_height)
-        own = min(p.pressure, p.polytropic_index * p.pressure * abs(slope) * stroke / volume)
-        swing = max(swing, max(own, 1e-6 * p.pressure))
-    scales = []
+        channels.append((p.pressure, p.polytropic_index * p.pressure * abs(slope), volume))
+    return (tuple(channels), case.model.state_units,
+            (case.valve_diameter_scale,) * case.lag_states)
+
+
+def _error_scale_from(terms: tuple, stroke: float, speed: float) -> np.ndarray:
+    """:func:`_error_scale` from :func:`_error_scale_terms`, the input's stroke [m]
+    and speed [m/s]."""
+    channels, units, extra = terms
+    swing = 0.0
+    for pressure, factor, volume in channels:
+        own = min(pressure, factor * stroke / volume)
+        swing = max(swing, max(own, 1e-6 * pressure))
     by_unit = {"Pa": swing, "m/s": speed}  # a pressure, a velocity; else a displacement
-    for unit in case.model.state_units:
-        scales.append(by_unit.get(unit, stroke))
-    scales.extend([case.valve_diameter_scale] * case.lag_states)
+    scales = [by_unit.get(unit, stroke) for unit in units]
+    scales.extend(extra)
     return np.array(scales)
 
 
@@ -286,10 +298,35 @@ class _Packed:
     rates: np.ndarray
 
 
+@dataclass
+class _Group:
+    """What the cases of one parameter set share (a sweep's cases differ in their
+    input only): packed once per set by :func:`_pack`."""
+
+    geometry: tuple
+    n: int
+    initial: np.ndarray
+    invariant_kind: int
+    tracks: np.ndarray
+    error_terms: tuple
+    scale_terms: tuple
+
+
+def _group_of(case: Case) -> _Group:
+    return _Group(geometry=case.model.pack(case.params), n=_state_count(case),
+                  initial=_initial_state(case), invariant_kind=invariant_kind(case),
+                  tracks=case.track_table(), error_terms=_error_scale_terms(case),
+                  scale_terms=state_scale_terms(case))
+
+
 def _pack(cases: Sequence[Case], options: SteadyOptions) -> _Packed:
+    """The batch's arrays; what only the parameter set decides is computed once per
+    set (the cases, alive during the call, are grouped by the identity of their
+    model, parameters and law objects and by their tracks and output)."""
     count = len(cases)
     excitation_arrays = []
-    geometries = []
+    groups: dict = {}
+    group_of = []
     for i, case in enumerate(cases):
         excitation = case.excitation
         if getattr(excitation, "period", None) is None or int(excitation.kind) != 0:
@@ -300,17 +337,22 @@ def _pack(cases: Sequence[Case], options: SteadyOptions) -> _Packed:
                                  f"a model the batch engine knows ({', '.join(MODELS)})")
         excitation_arrays.append([np.ascontiguousarray(a, dtype=np.float64)
                                   for a in excitation.arrays()])
-        geometries.append(case.model.pack(case.params))
+        key = (id(case.model), id(case.params), id(case.controller), case.tracks, case.output)
+        group = groups.get(key)
+        if group is None:
+            group = groups[key] = _group_of(case)
+        group_of.append(group)
+    geometries = [g.geometry for g in group_of]
+    lines_of = [np.asarray(c.excitation.lines, dtype=float) for c in cases]
     max_harmonics = max(a[0].size for a in excitation_arrays)
-    max_lines = max(np.asarray(c.excitation.lines).size for c in cases)
+    max_lines = max(lines.size for lines in lines_of)
     offsets = np.zeros(count + 1, dtype=np.int64)
-    for i, g in enumerate(geometries):
-        offsets[i + 1] = offsets[i] + g[1].size
+    offsets[1:] = np.cumsum([g[1].size for g in geometries])
     packed = _Packed(
         models=np.array([c.model.code for c in cases], dtype=np.int64),
         laws=np.array([c.controller.code for c in cases], dtype=np.int64),
         switching=np.array([c.controller.switching for c in cases], dtype=np.bool_),
-        n_states=np.array([_state_count(c) for c in cases], dtype=np.int64),
+        n_states=np.array([g.n for g in group_of], dtype=np.int64),
         velocity_index=np.array([c.model.body_velocity_index for c in cases],
                                 dtype=np.int64),
         pressure_index=np.array([c.model.pressure_index for c in cases], dtype=np.int64),
@@ -324,33 +366,32 @@ def _pack(cases: Sequence[Case], options: SteadyOptions) -> _Packed:
         excitation_counts=np.array([a[0].size for a in excitation_arrays], dtype=np.int64),
         excitation=np.zeros((count, 3, max_harmonics)),
         periods=np.array([float(c.excitation.period) for c in cases]),
-        line_counts=np.array([np.asarray(c.excitation.lines).size for c in cases],
-                             dtype=np.int64),
+        line_counts=np.array([lines.size for lines in lines_of], dtype=np.int64),
         lines=np.zeros((count, max_lines)),
         samples_per_period=np.array([options.samples_for(c.excitation) for c in cases],
                                     dtype=np.int64),
         initial=np.zeros((count, _MAX_STATES)),
         error_scales=np.ones((count, _MAX_STATES)),
         reference_scales=np.ones((count, _MAX_STATES)),
-        invariant_kinds=np.array([invariant_kind(c) for c in cases], dtype=np.int64),
+        invariant_kinds=np.array([g.invariant_kind for g in group_of], dtype=np.int64),
         tracks=np.zeros((count, 2 * MAX_TRACKS)),
         outputs=np.array([c.output_number for c in cases], dtype=np.int64),
         rates=np.array([c.model.responses[c.output_number].rate for c in cases],
                        dtype=np.bool_),
     )
     for i, case in enumerate(cases):
-        n = _state_count(case)
-        vector = geometries[i][0]
+        group = group_of[i]
+        n = group.n
+        vector = group.geometry[0]
         packed.params[i, :vector.size] = vector
-        table = case.track_table()
-        packed.tracks[i, :table.size] = table
+        packed.tracks[i, :group.tracks.size] = group.tracks
         for r in range(3):
             packed.excitation[i, r, :excitation_arrays[i][r].size] = excitation_arrays[i][r]
-        lines = np.asarray(case.excitation.lines, dtype=float)
-        packed.lines[i, :lines.size] = lines
-        packed.initial[i, :n] = _initial_state(case)
-        packed.error_scales[i, :n] = _error_scale(case)
-        packed.reference_scales[i, :n] = state_scales(case)
+        packed.lines[i, :lines_of[i].size] = lines_of[i]
+        packed.initial[i, :n] = group.initial
+        stroke, speed = input_scales(case.excitation)
+        packed.error_scales[i, :n] = _error_scale_from(group.error_terms, stroke, speed)
+        packed.reference_scales[i, :n] = scales_from_terms(group.scale_terms, stroke, speed)
     return packed
 
 

@@ -195,6 +195,14 @@ SEED_STREAK_SWITCHING = 2
 SEED_MAX_STEP = 1.25
 
 EXTRAPOLATE_STEP = 1e-1
+#: The test for "never" (step 5) measures each lag's contraction over two
+#: windows of this share of the settle window (at least 2k periods for lag k)
+#: [-] ...
+EXIT_WINDOW = 0.25
+#: ... and counts a lag as contracting when it shrinks faster than this per
+#: half the settle window (at least 2k periods), the rate the test was first
+#: written with, on windows of that length [-].
+EXIT_CONTRACTION = 0.9
 
 # Conserved quantities of the period map: INVARIANT_TOTAL_MASS,
 # INVARIANT_CHAMBER_MASSES, INVARIANT_PRESSURES (airsusp.models.invariants),
@@ -902,19 +910,30 @@ def _shooting_candidate(boundaries, j, attempts, next_try, max_multiple, min_win
 
 
 @njit(cache=True, no_cpython_wrapper=True, _nrt=False)
-def _hopeless(boundaries, j, max_multiple, exit_window, scale, level, period, max_time):
-    """Whether no lag contracts fast enough to pass the reference test before max_time."""
+def _hopeless(boundaries, j, max_multiple, exit_window, judge_window, scale, level, period,
+              max_time):
+    """Whether no lag contracts fast enough to pass the reference test before max_time.
+
+    Lag k's envelope is compared over two windows of ``max(exit_window, 2 k)``
+    periods (each holds every phase of a response of period k or a divisor
+    of it twice); it counts as contracting when it shrinks faster than 0.9
+    per ``max(judge_window, 2 k)`` periods, and then only if, at the rate
+    measured, the reference test would pass before max_time.
+    """
     for k in range(1, max_multiple + 1):
         window_k = max(exit_window, 2 * k)
         if j - 2 * window_k - k < 0:
             return False
+    for k in range(1, max_multiple + 1):
+        window_k = max(exit_window, 2 * k)
+        judge_k = max(judge_window, 2 * k)
         now = _envelope(boundaries, j, k, window_k, scale)
         before = _envelope(boundaries, j - window_k, k, window_k, scale)
         if now <= level:
             return False
-        if before > 0.0 and now < 0.9 * before:
+        if before > 0.0 and now < EXIT_CONTRACTION ** (window_k / judge_k) * before:
             rate = (now / before) ** (1.0 / window_k)
-            if (j + _periods_to_pass(now, rate, k, window_k, level)) * period <= max_time:
+            if (j + _periods_to_pass(now, rate, k, judge_k, level)) * period <= max_time:
                 return False
     return True
 
@@ -1052,10 +1071,12 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     # where the orifice law is not smooth (measured, docs/performance.md).
     accept = max(tolerance, settings[NOISE_FACTOR] * integrator_tol)
     min_window = max(1, int(math.ceil(settings[SETTLE_WINDOW] / period)))
-    # The test for "never" looks at windows of half the settle window: a
-    # contraction is then still measured over two of them, and only one
-    # fast enough to pass the reference test before max_time counts.
-    exit_window = max(1, int(math.ceil(0.5 * settings[SETTLE_WINDOW] / period)))
+    # The test for "never" measures contractions over two windows of a
+    # quarter of the settle window (EXIT_WINDOW) and judges them at the rate
+    # per half of it: only one fast enough to pass the reference test before
+    # max_time counts.
+    exit_window = max(1, int(math.ceil(EXIT_WINDOW * settings[SETTLE_WINDOW] / period)))
+    judge_window = max(1, int(math.ceil(0.5 * settings[SETTLE_WINDOW] / period)))
     max_periods = int(min(settings[MAX_PERIODS],
                           max(math.ceil(max_time / period),
                               4 * max(max_multiple, min_window) + 1)))
@@ -1496,7 +1517,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                         pending_deadline = j
         # 3. Never periodic within max_time?
         if early_exit and forced_unavailable and not pending and _hopeless(
-                boundaries, j, max_multiple, exit_window, scale, level, period, max_time):
+                boundaries, j, max_multiple, exit_window, judge_window, scale, level, period,
+                max_time):
             method = NOT_PERIODIC_EARLY
             break
     used = multiple if multiple > 0 else 1

@@ -45,11 +45,23 @@ def chain_key(case: Case) -> tuple | None:
         A hashable key (the repr of those fields: parameter sets hold
         arrays), or None.
     """
+    return _chain_key(case, {})
+
+
+def _chain_key(case: Case, reprs: dict) -> tuple | None:
+    """:func:`chain_key`, the reprs of parameter sets and laws memoised in ``reprs`` by
+    object identity (for a case list alive while it is used)."""
     excitation = case.excitation
     if type(excitation) is not Sine:
         return None
-    return (case.model.name, repr(case.controller), repr(case.params), case.tracks,
-            case.output, float(excitation.amplitude), float(excitation.phase))
+    names = []
+    for part in (case.controller, case.params):
+        text = reprs.get(id(part))
+        if text is None:
+            text = reprs[id(part)] = repr(part)
+        names.append(text)
+    return (case.model.name, names[0], names[1], case.tracks, case.output,
+            float(excitation.amplitude), float(excitation.phase))
 
 
 def warm_start_chains(cases: Sequence[Case], warm_start: bool = True) -> list[np.ndarray]:
@@ -79,9 +91,10 @@ def warm_start_chains(cases: Sequence[Case], warm_start: bool = True) -> list[np
     if not warm_start:
         return [np.array([i], dtype=np.int64) for i in range(len(cases))]
     groups: dict = {}
+    reprs: dict = {}
     chains: list[list[int]] = []
     for i, case in enumerate(cases):
-        key = chain_key(case)
+        key = _chain_key(case, reprs)
         if key is None:
             chains.append([i])
             continue

@@ -35,6 +35,8 @@ __all__ = [
     "input_scales",
     "max_step_for",
     "simulate_reference",
+    "scales_from_terms",
+    "state_scale_terms",
     "state_scales",
     "steady_state_reference",
 ]
@@ -61,22 +63,60 @@ def state_scales(case: Case) -> np.ndarray:
     floored so that a vanishing input still gives positive tolerances. Both
     engines use these scales (absolute tolerances are rtol times them).
     """
-    displacement, velocity = input_scales(case.excitation)
+    return scales_from_terms(state_scale_terms(case), *input_scales(case.excitation))
+
+
+def state_scale_terms(case: Case) -> tuple:
+    """What :func:`state_scales` takes from a case besides its input.
+
+    The same for every frequency of a sweep: the batch engine computes it
+    once per parameter set.
+
+    Parameters
+    ----------
+    case : Case
+        The run whose state scales are wanted (its input is not read).
+
+    Returns
+    -------
+    tuple
+        Per channel ``(n P_e |dV/dh| / V_e [Pa/m], floor [Pa])``; per model
+        state its kind (0 displacement, 1 velocity, 2 pressure); the scales
+        of the lagging valves' diameters [m].
+    """
+    pressures = tuple((params.polytropic_index * params.pressure * abs(
+        params.equilibrium_volume_slope) / params.equilibrium_volume, 1e-9 * params.pressure)
+        for params in case.channel_parameters)
+    kinds = tuple(2 if name.endswith("pressure") else 1 if name.endswith("velocity") else 0
+                  for name in case.model.state_names)
+    return pressures, kinds, (case.valve_diameter_scale,) * case.lag_states
+
+
+def scales_from_terms(terms: tuple, displacement: float, velocity: float) -> np.ndarray:
+    """:func:`state_scales` from :func:`state_scale_terms` and :func:`input_scales`.
+
+    Parameters
+    ----------
+    terms : tuple
+        From :func:`state_scale_terms`.
+    displacement : float
+        Typical input displacement [m].
+    velocity : float
+        Typical input velocity [m/s].
+
+    Returns
+    -------
+    ndarray
+        Typical magnitude of each state component [SI].
+    """
+    pressures, kinds, extra = terms
     displacement = max(displacement, 1e-9)
     velocity = max(velocity, 1e-9)
-    pressure = max(max(params.polytropic_index * params.pressure * abs(
-        params.equilibrium_volume_slope) / params.equilibrium_volume * displacement,
-        1e-9 * params.pressure) for params in case.channel_parameters)
-    scales = []
-    for name in case.model.state_names:
-        if name.endswith("pressure"):
-            scales.append(pressure)
-        elif name.endswith("velocity"):
-            scales.append(velocity)
-        else:
-            scales.append(displacement)
+    pressure = max(max(factor * displacement, floor) for factor, floor in pressures)
+    by_kind = (displacement, velocity, pressure)
+    scales = [by_kind[kind] for kind in kinds]
     # The lagging valves' diameters (extra states).
-    scales.extend([case.valve_diameter_scale] * case.lag_states)
+    scales.extend(extra)
     return np.array(scales)
 
 

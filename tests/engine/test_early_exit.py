@@ -1,0 +1,24 @@
+"""The early "not periodic" verdict (batch_steady step 5): how soon it is reached."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from airsusp.engine import Case, batch_steady
+from airsusp.engine.batch import solve_batch
+from airsusp.excitation import Sine
+
+
+def test_direct_law_at_25_hz_is_not_periodic_within_56_periods(paper):
+    # The direct law at 25.43 Hz (the paper workload's frequency 95): the
+    # forced orbit is unstable and no lag contracts. Lag 8's two windows of
+    # 16 periods (0.6 s) and 8 periods of lag need 40 boundary periods; the
+    # k = 1 shot adds about 13. Windows of half the settle window (26
+    # periods) took 73 in all.
+    frequency = float(np.geomspace(0.5, 30.0, 100)[95])
+    run = solve_batch([Case(paper, Sine(frequency), "direct")])
+    periods = run.states[0].simulated_time * frequency
+    assert run.states[0].period_multiple is None
+    assert run.method[0] == batch_steady.NOT_PERIODIC_EARLY
+    assert 40 <= periods <= 56
+    assert run.spectral_radius[0] > 1.0  # the forced orbit found unstable
