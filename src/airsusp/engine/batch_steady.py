@@ -195,6 +195,9 @@ SEED_STREAK_SWITCHING = 2
 SEED_MAX_STEP = 1.25
 
 EXTRAPOLATE_STEP = 1e-1
+#: Iterations moving a warm extrapolation's predicted start onto the
+#: conserved air mass [-].
+PROJECTION_ITERATIONS = 3
 #: The test for "never" (step 5) measures each lag's contraction over two
 #: windows of this share of the settle window (at least 2k periods for lag k)
 #: [-] ...
@@ -981,6 +984,45 @@ def _write_seed(seed, state, jacobian, age, scale, jac, seed_in, stiff, period):
                 seed[SEED_MATRIX + c * n + b] = jac[c, b]
 
 
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _secant_predictor(seed_in, period, x):
+    """Add the secant step along the chain from the seed's two orbits to ``x``.
+
+    The step to this run's frequency from the seed's orbit and the one
+    before it; none when the seed has no orbit before it or the step would
+    be more than twice theirs. Returns whether it was added.
+    """
+    if seed_in[SEED_BEFORE] == 0.0:
+        return False
+    f1 = 1.0 / seed_in[SEED_PERIOD]
+    f0 = 1.0 / seed_in[SEED_BEFORE_PERIOD]
+    w = (1.0 / period - f1) / (f1 - f0) if f1 != f0 else 0.0
+    if not 0.0 < w <= 2.0:
+        return False
+    for c in range(x.shape[0]):
+        x[c] += w * (seed_in[SEED_STATE + c] - seed_in[SEED_BEFORE_STATE + c])
+    return True
+
+
+@njit(cache=True, no_cpython_wrapper=True)
+def _onto_invariants(problem, kind, x, scale, g0):
+    """Move a period-boundary state (t = 0) onto the conserved quantities' values g0.
+
+    The smallest correction in scaled coordinates, iterated (the invariants'
+    normalised gradients of :func:`_invariant_rows`; distinct circuits' and
+    chambers' masses involve distinct pressures, so their rows are nearly
+    orthogonal and are applied together).
+    """
+    n = x.shape[0]
+    rows = np.empty((MAX_INVARIANTS, n))
+    rhs = np.empty(MAX_INVARIANTS)
+    for _ in range(PROJECTION_ITERATIONS):
+        m = _invariant_rows(problem, kind, 0.0, x, scale, g0, rows, rhs)
+        for r in range(m):
+            for c in range(n):
+                x[c] += rhs[r] * rows[r, c] * scale[c]
+
+
 _F1 = types.float64[::1]
 #: Signature of :func:`steady_state_case` (it is called through a pointer).
 STEADY_STATE_SIGNATURE = types.void(
@@ -1207,20 +1249,20 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             # The secant predictor along the chain from the two orbits before
             # (Newton restores the conserved air mass; the extrapolation
             # below could not, so it starts from the seed's state itself).
-            if seed_in[SEED_BEFORE] != 0.0:
-                f1 = 1.0 / seed_in[SEED_PERIOD]
-                f0 = 1.0 / seed_in[SEED_BEFORE_PERIOD]
-                w = (1.0 / period - f1) / (f1 - f0) if f1 != f0 else 0.0
-                if 0.0 < w <= 2.0:
-                    for c in range(n):
-                        wy[c] += w * (seed_in[SEED_STATE + c] - seed_in[SEED_BEFORE_STATE + c])
+            _secant_predictor(seed_in, period, wy)
         wadvance = stiff if wstiff else explicit
     if warm and not warm_shot:
         # Reduced rank extrapolation from the third boundary on, over as many
         # modes as the boundaries allow (the cold run's q from the sixth):
         # the run starts close, so its transient lives in its slowest modes;
         # accepted by the cold rule (one period from x* closes on itself
-        # within level * (1 - rate)).
+        # within level * (1 - rate)). The start: the secant predictor from
+        # the two orbits before, moved back onto the conserved air mass
+        # (the run keeps the air mass it starts with).
+        if _secant_predictor(seed_in, period, wy):
+            for c in range(n):
+                wscale[c] = seed_in[SEED_SCALE + c]
+            _onto_invariants(problem, invariant_kind, wy, wscale, g0)
         full = n - invariant_count
         warm_boundaries = np.empty((full + 4, n))
         for c in range(n):
