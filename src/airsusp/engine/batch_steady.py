@@ -195,6 +195,17 @@ SEED_STREAK_SWITCHING = 2
 SEED_MAX_STEP = 1.25
 
 EXTRAPOLATE_STEP = 1e-1
+#: Iterations moving a warm extrapolation's predicted start onto the
+#: conserved air mass [-].
+PROJECTION_ITERATIONS = 3
+#: The test for "never" (step 5) measures each lag's contraction over two
+#: windows of this share of the settle window (at least 2k periods for lag k)
+#: [-] ...
+EXIT_WINDOW = 0.25
+#: ... and counts a lag as contracting when it shrinks faster than this per
+#: half the settle window (at least 2k periods), the rate the test was first
+#: written with, on windows of that length [-].
+EXIT_CONTRACTION = 0.9
 
 # Conserved quantities of the period map: INVARIANT_TOTAL_MASS,
 # INVARIANT_CHAMBER_MASSES, INVARIANT_PRESSURES (airsusp.models.invariants),
@@ -902,19 +913,30 @@ def _shooting_candidate(boundaries, j, attempts, next_try, max_multiple, min_win
 
 
 @njit(cache=True, no_cpython_wrapper=True, _nrt=False)
-def _hopeless(boundaries, j, max_multiple, exit_window, scale, level, period, max_time):
-    """Whether no lag contracts fast enough to pass the reference test before max_time."""
+def _hopeless(boundaries, j, max_multiple, exit_window, judge_window, scale, level, period,
+              max_time):
+    """Whether no lag contracts fast enough to pass the reference test before max_time.
+
+    Lag k's envelope is compared over two windows of ``max(exit_window, 2 k)``
+    periods (each holds every phase of a response of period k or a divisor
+    of it twice); it counts as contracting when it shrinks faster than 0.9
+    per ``max(judge_window, 2 k)`` periods, and then only if, at the rate
+    measured, the reference test would pass before max_time.
+    """
     for k in range(1, max_multiple + 1):
         window_k = max(exit_window, 2 * k)
         if j - 2 * window_k - k < 0:
             return False
+    for k in range(1, max_multiple + 1):
+        window_k = max(exit_window, 2 * k)
+        judge_k = max(judge_window, 2 * k)
         now = _envelope(boundaries, j, k, window_k, scale)
         before = _envelope(boundaries, j - window_k, k, window_k, scale)
         if now <= level:
             return False
-        if before > 0.0 and now < 0.9 * before:
+        if before > 0.0 and now < EXIT_CONTRACTION ** (window_k / judge_k) * before:
             rate = (now / before) ** (1.0 / window_k)
-            if (j + _periods_to_pass(now, rate, k, window_k, level)) * period <= max_time:
+            if (j + _periods_to_pass(now, rate, k, judge_k, level)) * period <= max_time:
                 return False
     return True
 
@@ -960,6 +982,45 @@ def _write_seed(seed, state, jacobian, age, scale, jac, seed_in, stiff, period):
         if jacobian:
             for b in range(n):
                 seed[SEED_MATRIX + c * n + b] = jac[c, b]
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _secant_predictor(seed_in, period, x):
+    """Add the secant step along the chain from the seed's two orbits to ``x``.
+
+    The step to this run's frequency from the seed's orbit and the one
+    before it; none when the seed has no orbit before it or the step would
+    be more than twice theirs. Returns whether it was added.
+    """
+    if seed_in[SEED_BEFORE] == 0.0:
+        return False
+    f1 = 1.0 / seed_in[SEED_PERIOD]
+    f0 = 1.0 / seed_in[SEED_BEFORE_PERIOD]
+    w = (1.0 / period - f1) / (f1 - f0) if f1 != f0 else 0.0
+    if not 0.0 < w <= 2.0:
+        return False
+    for c in range(x.shape[0]):
+        x[c] += w * (seed_in[SEED_STATE + c] - seed_in[SEED_BEFORE_STATE + c])
+    return True
+
+
+@njit(cache=True, no_cpython_wrapper=True)
+def _onto_invariants(problem, kind, x, scale, g0):
+    """Move a period-boundary state (t = 0) onto the conserved quantities' values g0.
+
+    The smallest correction in scaled coordinates, iterated (the invariants'
+    normalised gradients of :func:`_invariant_rows`; distinct circuits' and
+    chambers' masses involve distinct pressures, so their rows are nearly
+    orthogonal and are applied together).
+    """
+    n = x.shape[0]
+    rows = np.empty((MAX_INVARIANTS, n))
+    rhs = np.empty(MAX_INVARIANTS)
+    for _ in range(PROJECTION_ITERATIONS):
+        m = _invariant_rows(problem, kind, 0.0, x, scale, g0, rows, rhs)
+        for r in range(m):
+            for c in range(n):
+                x[c] += rhs[r] * rows[r, c] * scale[c]
 
 
 _F1 = types.float64[::1]
@@ -1052,10 +1113,12 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     # where the orifice law is not smooth (measured, docs/performance.md).
     accept = max(tolerance, settings[NOISE_FACTOR] * integrator_tol)
     min_window = max(1, int(math.ceil(settings[SETTLE_WINDOW] / period)))
-    # The test for "never" looks at windows of half the settle window: a
-    # contraction is then still measured over two of them, and only one
-    # fast enough to pass the reference test before max_time counts.
-    exit_window = max(1, int(math.ceil(0.5 * settings[SETTLE_WINDOW] / period)))
+    # The test for "never" measures contractions over two windows of a
+    # quarter of the settle window (EXIT_WINDOW) and judges them at the rate
+    # per half of it: only one fast enough to pass the reference test before
+    # max_time counts.
+    exit_window = max(1, int(math.ceil(EXIT_WINDOW * settings[SETTLE_WINDOW] / period)))
+    judge_window = max(1, int(math.ceil(0.5 * settings[SETTLE_WINDOW] / period)))
     max_periods = int(min(settings[MAX_PERIODS],
                           max(math.ceil(max_time / period),
                               4 * max(max_multiple, min_window) + 1)))
@@ -1186,20 +1249,20 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             # The secant predictor along the chain from the two orbits before
             # (Newton restores the conserved air mass; the extrapolation
             # below could not, so it starts from the seed's state itself).
-            if seed_in[SEED_BEFORE] != 0.0:
-                f1 = 1.0 / seed_in[SEED_PERIOD]
-                f0 = 1.0 / seed_in[SEED_BEFORE_PERIOD]
-                w = (1.0 / period - f1) / (f1 - f0) if f1 != f0 else 0.0
-                if 0.0 < w <= 2.0:
-                    for c in range(n):
-                        wy[c] += w * (seed_in[SEED_STATE + c] - seed_in[SEED_BEFORE_STATE + c])
+            _secant_predictor(seed_in, period, wy)
         wadvance = stiff if wstiff else explicit
     if warm and not warm_shot:
         # Reduced rank extrapolation from the third boundary on, over as many
         # modes as the boundaries allow (the cold run's q from the sixth):
         # the run starts close, so its transient lives in its slowest modes;
         # accepted by the cold rule (one period from x* closes on itself
-        # within level * (1 - rate)).
+        # within level * (1 - rate)). The start: the secant predictor from
+        # the two orbits before, moved back onto the conserved air mass
+        # (the run keeps the air mass it starts with).
+        if _secant_predictor(seed_in, period, wy):
+            for c in range(n):
+                wscale[c] = seed_in[SEED_SCALE + c]
+            _onto_invariants(problem, invariant_kind, wy, wscale, g0)
         full = n - invariant_count
         warm_boundaries = np.empty((full + 4, n))
         for c in range(n):
@@ -1496,7 +1559,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                         pending_deadline = j
         # 3. Never periodic within max_time?
         if early_exit and forced_unavailable and not pending and _hopeless(
-                boundaries, j, max_multiple, exit_window, scale, level, period, max_time):
+                boundaries, j, max_multiple, exit_window, judge_window, scale, level, period,
+                max_time):
             method = NOT_PERIODIC_EARLY
             break
     used = multiple if multiple > 0 else 1
