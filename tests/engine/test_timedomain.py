@@ -121,6 +121,18 @@ def test_blocks_overlap_but_results_and_errors_keep_case_order(paper):
         for index, _ in simulate_many(failing(), 0.3, 200.0, block_size=2):
             seen.append(index)
     assert seen == [0, 1]  # the full first block; the half-taken second never runs
+
+    def failing_after_one_block():
+        yield from cases[:2]
+        raise ParameterError("road", "x", "a road")
+
+    # A call of one block runs its kernel in the calling thread (no kernel
+    # thread): the error comes after its results too.
+    seen = []
+    with pytest.raises(ParameterError, match="road"):
+        for index, _ in simulate_many(failing_after_one_block(), 0.3, 200.0, block_size=2):
+            seen.append(index)
+    assert seen == [0, 1]
     # A caller that stops early leaves no kernel running behind it.
     runs = simulate_many(iter(cases), 0.3, 200.0, block_size=2)
     next(runs)

@@ -176,7 +176,9 @@ def _kernel(models, laws, switching, n_states, velocity_index, pressure_index, p
         y = initial[i, :n].copy()
         counters = np.zeros(COUNTERS, np.int64)
         count = np.zeros(1, np.int64)
-        run_samples = samples[i, :, :n]
+        # Each output array is (run, quantity, sample): one quantity's samples
+        # are contiguous, so a result takes them with one memcpy.
+        run_samples = samples[i, :n, :].T
         mode, status = run_history(problem, switching[i], y, sample_times, rtol,
                                    np.ascontiguousarray(atol[i, :n]), h_max[i], max_steps,
                                    delay[i], dwell[i], given_valve[i], run_samples,
@@ -187,8 +189,8 @@ def _kernel(models, laws, switching, n_states, velocity_index, pressure_index, p
         evaluations[i] = counters[EVALUATIONS]
         if status == 0:
             sample_outputs(problem, sample_times, run_samples, mode,
-                           switch_times[i, :, :count[0]], switching[i], lagged[i], inputs[i],
-                           diameters[i, :, :channels[i]], commanded[i, :, :channels[i]])
+                           switch_times[i, :, :count[0]], switching[i], lagged[i], inputs[i].T,
+                           diameters[i, :channels[i], :].T, commanded[i, :channels[i], :].T)
 
 
 _COMPILED: list = []
@@ -232,17 +234,20 @@ class _Flight:
     done: Future
 
 
-def _launch(pool: ThreadPoolExecutor, cases: list[Case], starts: list, duration: float,
+def _launch(pool: ThreadPoolExecutor | None, cases: list[Case], starts: list, duration: float,
             sample_times: np.ndarray, rtol: float, capacity: int) -> _Flight:
-    """Pack a block (in this thread) and start its kernel on the kernel thread."""
+    """Pack a block (in this thread) and start its kernel on the kernel thread.
+
+    Without a pool (a call of one block) the kernel runs in this thread.
+    """
     block = _pack(cases, starts, rtol)
     count = len(cases)
     width = int(block.n_states.max())
     n_samples = sample_times.size
-    outputs = (np.empty((count, n_samples, width)),       # samples
-               np.zeros((count, n_samples, 2 * MAX_TRACKS)),  # inputs
-               np.empty((count, n_samples, MAX_CHANNELS)),    # diameters
-               np.empty((count, n_samples, MAX_CHANNELS)),    # commanded
+    outputs = (np.empty((count, width, n_samples)),       # samples
+               np.zeros((count, 2 * MAX_TRACKS, n_samples)),  # inputs
+               np.empty((count, MAX_CHANNELS, n_samples)),    # diameters
+               np.empty((count, MAX_CHANNELS, n_samples)),    # commanded
                np.empty((count, 2, capacity)),                # switch times
                np.zeros(count, np.int64),                     # switch counts
                np.zeros(count, np.int64),                     # initial modes
@@ -260,10 +265,17 @@ def _launch(pool: ThreadPoolExecutor, cases: list[Case], starts: list, duration:
         with numba.parallel_chunksize(1):
             _compiled()(*arguments)
 
+    if pool is None:
+        # The only block: nothing to overlap with, so no kernel thread to
+        # start and join (2-8 ms of a 60 s road run's 66 ms).
+        done: Future = Future()
+        run()
+        done.set_result(None)
+        return _Flight(cases, starts, block, outputs, capacity, done)
     return _Flight(cases, starts, block, outputs, capacity, pool.submit(run))
 
 
-def _results(pool: ThreadPoolExecutor, flight: _Flight, duration: float,
+def _results(pool: ThreadPoolExecutor | None, flight: _Flight, duration: float,
              sample_times: np.ndarray, rtol: float
              ) -> Iterator[SimulationResult | PhysicalRangeError]:
     """Wait for a block's kernel; yield each run's result or error, in order.
@@ -294,14 +306,14 @@ def _results(pool: ThreadPoolExecutor, flight: _Flight, duration: float,
             continue
         extras = {}
         if block.lagged[i]:
-            extras["commanded_valve_diameter"] = commanded[i, :, 0].copy()
-        extras.update(channel_extras(case, inputs[i], diameters[i], commanded[i],
+            extras["commanded_valve_diameter"] = commanded[i, 0].copy()
+        extras.update(channel_extras(case, inputs[i].T, diameters[i].T, commanded[i].T,
                                       bool(block.lagged[i])))
         model_names = case.model.state_names
         yield SimulationResult(
-            sample_times.copy(), {name: samples[i, :, k].copy()
+            sample_times.copy(), {name: samples[i, k].copy()
                                   for k, name in enumerate(model_names)},
-            inputs[i, :, 0].copy(), inputs[i, :, 1].copy(), diameters[i, :, 0].copy(),
+            inputs[i, 0].copy(), inputs[i, 1].copy(), diameters[i, 0].copy(),
             switch_times[i, 0, :switch_counts[i]].copy(),
             case.model.parameters_mapping(case.params), case.model.name,
             case.controller.name, extras=extras)
@@ -422,22 +434,36 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
     first = next(blocks, None)
     if first is None:
         return
+    # The second block is taken before the first kernel starts: a call of
+    # one block (a single run) then runs its kernel in this thread.
+    error = None
+    try:
+        following = next(blocks, None)
+    except Exception as exc:  # raised after the first block's results, in case order
+        following, error = None, exc
+    if following is None:
+        yield from _results(None, _launch(None, *first, duration, times, rtol, capacity),
+                            duration, times, rtol)
+        if error is not None:
+            raise error
+        return
     # One kernel thread per call: this call's kernels never run at the same
     # time as each other (numba's workqueue layer forbids it).
     pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="airsusp-time")
     try:
         flight = _launch(pool, *first, duration, times, rtol, capacity)
         while flight is not None:
-            error = None
-            try:
-                following = next(blocks, None)
-            except Exception as exc:  # raised after this block's results, in case order
-                following, error = None, exc
+            if following is None and error is None:
+                try:
+                    following = next(blocks, None)
+                except Exception as exc:  # raised after this block's results, in case order
+                    following, error = None, exc
             flight.done.result()
             queued = (None if following is None
                       else _launch(pool, *following, duration, times, rtol, capacity))
+            following = None
             yield from _results(pool, flight, duration, times, rtol)
-            if error is not None:
+            if error is not None and queued is None:
                 raise error
             flight = queued
     finally:
