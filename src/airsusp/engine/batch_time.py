@@ -281,9 +281,12 @@ def _results(pool: ThreadPoolExecutor | None, flight: _Flight, duration: float,
     """Wait for a block's kernel; yield each run's result or error, in order.
 
     Each result is copied out of the block's arrays only when it is taken,
-    so the block's histories are held once (plus the result in hand).
+    so the block's histories are held once (plus the result in hand). A
+    block of one run hands out its arrays themselves (nothing else holds
+    them): no copy (5 ms of a 60 s road run on a loaded machine).
     """
     flight.done.result()
+    take = _own if len(flight.cases) == 1 else np.copy
     (samples, inputs, diameters, commanded, switch_times, switch_counts, initial_modes,
      statuses, violation, _) = flight.outputs
     block = flight.block
@@ -306,17 +309,22 @@ def _results(pool: ThreadPoolExecutor | None, flight: _Flight, duration: float,
             continue
         extras = {}
         if block.lagged[i]:
-            extras["commanded_valve_diameter"] = commanded[i, 0].copy()
+            extras["commanded_valve_diameter"] = take(commanded[i, 0])
         extras.update(channel_extras(case, inputs[i].T, diameters[i].T, commanded[i].T,
                                       bool(block.lagged[i])))
         model_names = case.model.state_names
         yield SimulationResult(
-            sample_times.copy(), {name: samples[i, k].copy()
+            sample_times.copy(), {name: take(samples[i, k])
                                   for k, name in enumerate(model_names)},
-            inputs[i, 0].copy(), inputs[i, 1].copy(), diameters[i, 0].copy(),
+            take(inputs[i, 0]), take(inputs[i, 1]), take(diameters[i, 0]),
             switch_times[i, 0, :switch_counts[i]].copy(),
             case.model.parameters_mapping(case.params), case.model.name,
             case.controller.name, extras=extras)
+
+
+def _own(values: np.ndarray) -> np.ndarray:
+    """A block's array handed out as it is (the block holds one run)."""
+    return values
 
 
 def channel_extras(case: Case, inputs: np.ndarray, diameters: np.ndarray,
