@@ -101,7 +101,7 @@ def _timed(function, *args, **kwargs) -> tuple[float, float]:
     return time.perf_counter() - start, time.process_time() - start_cpu
 
 
-def _simulate_workload(params, skip_reference: bool) -> dict:
+def _simulate_workload(params, skip_reference: bool, kinks: bool = False) -> dict:
     with tempfile.TemporaryDirectory() as folder:
         out = str(Path(folder) / "road.nc")
         argv = ["simulate", "--model", "quarter2", "--road", "iso8608:C", "--speed",
@@ -109,8 +109,18 @@ def _simulate_workload(params, skip_reference: bool) -> dict:
         first = _cli(argv)
         end_to_end = min(_cli(argv) for _ in range(3))
     road = parse_road("iso8608:C", SPEED, DURATION)
-    simulate(params, road, DURATION, model="quarter2")
-    timings = [_timed(simulate, params, road, DURATION, model="quarter2") for _ in range(5)]
+    if kinks:
+        # airsusp.simulate has no such option: the same run through simulate_many.
+        case = Case(params, road, "fixed", "quarter2")
+
+        def run_alone() -> None:
+            for _ in simulate_many([case], DURATION, orifice_kinks=True):
+                pass
+    else:
+        def run_alone() -> None:
+            simulate(params, road, DURATION, model="quarter2")
+    run_alone()
+    timings = [_timed(run_alone) for _ in range(5)]
     figures = {"first_call_s": first, "end_to_end_s": end_to_end,
                "run_s": min(w for w, _ in timings), "run_cpu_s": min(c for _, c in timings)}
     if not skip_reference:
@@ -158,7 +168,7 @@ def _compare_workload(params, reference_duration: float) -> dict:
             "speedup_vs_reference": (reference / reference_duration) / (wall / DURATION)}
 
 
-def _monte_carlo(params, runs: int, rtol: float | None) -> dict:
+def _monte_carlo(params, runs: int, rtol: float | None, kinks: bool = False) -> dict:
     def cases():
         for seed in range(runs):
             yield Case(params, parse_road("iso8608:C", SPEED, DURATION, seed=seed), "direct",
@@ -166,7 +176,7 @@ def _monte_carlo(params, runs: int, rtol: float | None) -> dict:
 
     start, start_cpu = time.perf_counter(), time.process_time()
     rms = []
-    for _, result in simulate_many(cases(), DURATION, rtol=rtol):
+    for _, result in simulate_many(cases(), DURATION, rtol=rtol, orifice_kinks=kinks):
         if not isinstance(result, Exception):
             z = result.states["body_displacement"]
             rms.append(float(np.sqrt(np.mean(z * z))))
@@ -196,7 +206,7 @@ def _agreement_cases(paper, duration: float) -> dict[str, Case]:
     }
 
 
-def _agreement(params, duration: float, rtols: list[float]) -> dict:
+def _agreement(params, duration: float, rtols: list[float], kinks: bool = False) -> dict:
     cases = _agreement_cases(params, duration)
     _say(f"reference engine, rtol 1e-10: {len(cases)} runs of {duration:g} s ...")
     reference = [r for _, r in simulate_many(list(cases.values()), duration,
@@ -205,8 +215,9 @@ def _agreement(params, duration: float, rtols: list[float]) -> dict:
     figures: dict = {"duration_s": duration, "reference_rtol": 1e-10, "by_rtol": {}}
     for rtol in rtols:
         _say(f"batch engine, rtol {rtol:g} ...")
-        wall, _, _ = _runs(list(cases.values()), duration, rtol=rtol)
-        got = [r for _, r in simulate_many(list(cases.values()), duration, rtol=rtol)]
+        wall, _, _ = _runs(list(cases.values()), duration, rtol=rtol, orifice_kinks=kinks)
+        got = [r for _, r in simulate_many(list(cases.values()), duration, rtol=rtol,
+                                           orifice_kinks=kinks)]
         rows = {}
         for name, batch, ref, want in zip(cases, got, reference, wanted, strict=True):
             z = ref.states["body_displacement"]
@@ -217,10 +228,26 @@ def _agreement(params, duration: float, rtols: list[float]) -> dict:
                           for m in AGREEMENT_METRICS if getattr(want, m) is not None)
             rows[name] = {"history": history, "metrics": float(metrics),
                           "switches": [len(batch.switch_times), len(ref.switch_times)]}
+        evaluations = _evaluations(list(cases.values()), duration, rtol, kinks)
+        for name, count in zip(cases, evaluations, strict=True):
+            rows[name]["evaluations"] = count
         figures["by_rtol"][f"{rtol:g}"] = {
             "wall_s": wall, "worst_history": max(r["history"] for r in rows.values()),
             "worst_metrics": max(r["metrics"] for r in rows.values()), "cases": rows}
     return figures
+
+
+def _evaluations(cases: list[Case], duration: float, rtol: float, kinks: bool) -> list[int]:
+    """Right-hand-side evaluations of each run on the compiled engine (its kernel's count)."""
+    from airsusp.engine import batch_time
+
+    counts: list[int] = []
+    for case in cases:
+        flight = batch_time._launch(None, [case], [batch_time.start_state(case, None)],
+                                    duration, batch_time.sample_times_for(duration, 1000.0),
+                                    rtol, batch_time._switch_capacity(duration), kinks)
+        counts.append(int(flight.outputs[-1][0]))
+    return counts
 
 
 def main() -> None:
@@ -241,12 +268,17 @@ def main() -> None:
                         help="Comma-separated rtols of the compiled engine for --agreement.")
     parser.add_argument("--agreement-duration", type=float, default=6.0,
                         help="Simulated time of each --agreement run [s].")
+    parser.add_argument("--orifice-kinks", action="store_true",
+                        help="End the compiled engine's steps at the orifice law's kinks "
+                             "(airsusp.engine.orifice_kinks; the CLI command keeps the default).")
     args = parser.parse_args()
     params = load_preset()
-    figures: dict = {"load_average": os.getloadavg()[0], "threads": numba.get_num_threads()}
+    figures: dict = {"load_average": os.getloadavg()[0], "threads": numba.get_num_threads(),
+                     "orifice_kinks": args.orifice_kinks}
     if args.agreement:
         rtols = [float(r) for r in args.rtols.split(",") if r]
-        figures["agreement"] = _agreement(params, args.agreement_duration, rtols)
+        figures["agreement"] = _agreement(params, args.agreement_duration, rtols,
+                                          args.orifice_kinks)
         print(json.dumps(figures, indent=1))
         return
     only = [w for w in args.only.split(",") if w]
@@ -255,13 +287,15 @@ def main() -> None:
         parser.error(f"unknown workload(s) {', '.join(unknown)}; one of {', '.join(WORKLOADS)}")
     if "simulate" in only:
         _say("simulate ...")
-        figures["simulate"] = _simulate_workload(params, args.skip_reference_road)
+        figures["simulate"] = _simulate_workload(params, args.skip_reference_road,
+                                                 args.orifice_kinks)
     if "compare" in only:
         _say("compare ...")
         figures["compare"] = _compare_workload(params, args.reference_duration)
     if "monte_carlo" in only:
         _say(f"monte carlo, {args.runs} runs ...")
-        figures["monte_carlo"] = _monte_carlo(params, args.runs, args.mc_rtol)
+        figures["monte_carlo"] = _monte_carlo(params, args.runs, args.mc_rtol,
+                                              args.orifice_kinks)
         reference_run = figures.get("simulate", {}).get("reference_run_s")
         if reference_run is not None:
             figures["monte_carlo"]["speedup_vs_reference"] = (

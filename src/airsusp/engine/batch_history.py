@@ -53,6 +53,7 @@ from airsusp.engine.batch_integrator import (
     record_violation,
     switch_in_step,
 )
+from airsusp.engine.orifice_kinks import kink_step, remember_rates
 from airsusp.errors import STATUS_CHATTER, STATUS_NONFINITE
 from airsusp.models import layout as L
 
@@ -200,8 +201,13 @@ def _actuated(problem, t, y, f0, actuator, switch_times, switch_count, counters,
 @njit(cache=True, _nrt=False)
 def _integrate(problem, switching, t, t_end, y, K, work, h, signs, rtol, atol, h_max,
                sample_times, samples, counters, max_steps, violation, actuator, queue,
-               switch_times, switch_count, D):
-    """Integrate from t to t_end through commands and actuations; return the status."""
+               switch_times, switch_count, D, kinks, rates):
+    """Integrate from t to t_end through commands and actuations; return the status.
+
+    With ``kinks`` each step is shortened to end at the next predicted kink
+    of an open orifice's flow (:mod:`airsusp.engine.orifice_kinks`; ``rates``
+    its per-channel scratch).
+    """
     n = y.shape[0]
     y_new = work[0]
     stage = work[1]
@@ -217,6 +223,7 @@ def _integrate(problem, switching, t, t_end, y, K, work, h, signs, rtol, atol, h
     n_samples = sample_times.shape[0]
     steps = 0
     rejected = False
+    h_last = 0.0  # last accepted step since a start or a mode change [s]
     while t < t_end:
         if switching and _next_event(actuator, queue) <= t:
             if _fire(actuator, queue, t) == 1:
@@ -225,7 +232,10 @@ def _integrate(problem, switching, t, t_end, y, K, work, h, signs, rtol, atol, h
                                    counters, violation)
                 if status != 0:
                     return status
+                h_last = 0.0
         t_stop = min(t_end, _next_event(actuator, queue)) if switching else t_end
+        if kinks:
+            h = kink_step(problem, y, K[0], rates, h_last, h)
         outcome, h, h_try, last, err, status = attempt_step(
             problem, t, h, h_max, t_stop, steps, max_steps, y, K, y_new, stage, mode, rtol, atol,
             counters, violation)
@@ -279,7 +289,11 @@ def _integrate(problem, switching, t, t_end, y, K, work, h, signs, rtol, atol, h
             if status != 0:
                 return status
             h = max(h_next, 1e-9)
+            h_last = 0.0
             continue
+        if kinks:
+            remember_rates(problem, y, K[0], rates)
+            h_last = h_try
         t_new = t_stop if last else t + h_try
         if next_sample < n_samples and sample_times[next_sample] <= t_new:
             dense_coefficients(K, h_try, D)
@@ -381,7 +395,8 @@ def _sampled_command(problem, c, mode, y, inputs):
 
 @njit(cache=True)
 def run_history(problem, switching, y, sample_times, rtol, atol, h_max, max_steps, delay,
-                dwell, given_valve, samples, switch_times, switch_count, violation, counters):
+                dwell, given_valve, samples, switch_times, switch_count, violation, counters,
+                kinks=False):
     """Time history of one run from (0, y) to the last sample time.
 
     Parameters
@@ -417,6 +432,9 @@ def run_history(problem, switching, y, sample_times, rtol, atol, h_max, max_step
         Time [s] and state of a failure.
     counters : ndarray of int64
         Steps, rejected steps, switches, evaluations.
+    kinks : bool
+        Whether steps end at the orifice flow's predicted kinks
+        (:mod:`airsusp.engine.orifice_kinks`).
 
     Returns
     -------
@@ -433,6 +451,7 @@ def run_history(problem, switching, y, sample_times, rtol, atol, h_max, max_step
     signs = np.ones(factor_count(problem))
     channels = signs.shape[0] // 2
     actuator = np.zeros((channels, ACTUATOR_SIZE))
+    rates = np.zeros(channels)
     queue = np.zeros((channels, QUEUE_SIZE, 2))
     for c in range(channels):
         actuator[c, _DELAY] = delay
@@ -452,7 +471,8 @@ def run_history(problem, switching, y, sample_times, rtol, atol, h_max, max_step
         probe_count = np.zeros(1, np.int64)
         status = _integrate(problem, False, 0.0, PROBE_TIME, probe, K, work, PROBE_TIME,
                             signs, rtol, atol, h_max, no_times, no_samples, counters, max_steps,
-                            violation, probe_actuator, queue, probe_switches, probe_count, D)
+                            violation, probe_actuator, queue, probe_switches, probe_count, D,
+                            False, rates)
         if status != 0:
             return 0, status
         initial_signs(problem, 0.0, y, probe, signs)
@@ -466,7 +486,7 @@ def run_history(problem, switching, y, sample_times, rtol, atol, h_max, max_step
     h = min(h_max, 1e-3)
     status = _integrate(problem, switching, 0.0, t_end, y, K, work, h, signs, rtol, atol, h_max,
                         sample_times, samples, counters, max_steps, violation, actuator, queue,
-                        switch_times, switch_count, D)
+                        switch_times, switch_count, D, kinks, rates)
     return mode, status
 
 

@@ -158,8 +158,8 @@ def _pack(cases: list[Case], starts: list[tuple[np.ndarray, bool]], rtol: float)
 def _kernel(models, laws, switching, n_states, velocity_index, pressure_index, params,
             geometry_offsets, heights, volumes, areas, extrapolate, kinds, excitation_counts,
             excitation, initial, given_valve, lagged, atol, h_max, delay, dwell, tracks, channels,
-            rtol, max_steps, sample_times, samples, inputs, diameters, commanded, switch_times,
-            switch_counts,
+            rtol, kinks, max_steps, sample_times, samples, inputs, diameters, commanded,
+            switch_times, switch_counts,
             initial_modes, statuses, violation, evaluations):
     """Every run of the block on its own thread (numba prange)."""
     for i in prange(models.shape[0]):
@@ -182,7 +182,8 @@ def _kernel(models, laws, switching, n_states, velocity_index, pressure_index, p
         mode, status = run_history(problem, switching[i], y, sample_times, rtol,
                                    np.ascontiguousarray(atol[i, :n]), h_max[i], max_steps,
                                    delay[i], dwell[i], given_valve[i], run_samples,
-                                   switch_times[i], count, violation[i, :n + 1], counters)
+                                   switch_times[i], count, violation[i, :n + 1], counters,
+                                   kinks)
         switch_counts[i] = count[0]
         initial_modes[i] = mode
         statuses[i] = status
@@ -231,11 +232,12 @@ class _Flight:
     block: _Block
     outputs: tuple
     capacity: int
+    kinks: bool
     done: Future
 
 
 def _launch(pool: ThreadPoolExecutor | None, cases: list[Case], starts: list, duration: float,
-            sample_times: np.ndarray, rtol: float, capacity: int) -> _Flight:
+            sample_times: np.ndarray, rtol: float, capacity: int, kinks: bool) -> _Flight:
     """Pack a block (in this thread) and start its kernel on the kernel thread.
 
     Without a pool (a call of one block) the kernel runs in this thread.
@@ -254,7 +256,7 @@ def _launch(pool: ThreadPoolExecutor | None, cases: list[Case], starts: list, du
                np.zeros(count, np.int64),                     # statuses
                np.zeros((count, _MAX_STATES + 1)),            # violation
                np.zeros(count, np.int64))                     # evaluations
-    arguments = (*(getattr(block, f.name) for f in fields(_Block)), rtol,
+    arguments = (*(getattr(block, f.name) for f in fields(_Block)), rtol, kinks,
                  int(5_000_000 + 200_000 * duration), sample_times, *outputs)
     threads = numba.get_num_threads()
 
@@ -271,8 +273,8 @@ def _launch(pool: ThreadPoolExecutor | None, cases: list[Case], starts: list, du
         done: Future = Future()
         run()
         done.set_result(None)
-        return _Flight(cases, starts, block, outputs, capacity, done)
-    return _Flight(cases, starts, block, outputs, capacity, pool.submit(run))
+        return _Flight(cases, starts, block, outputs, capacity, kinks, done)
+    return _Flight(cases, starts, block, outputs, capacity, kinks, pool.submit(run))
 
 
 def _results(pool: ThreadPoolExecutor | None, flight: _Flight, duration: float,
@@ -296,7 +298,8 @@ def _results(pool: ThreadPoolExecutor | None, flight: _Flight, duration: float,
         n = len(names)
         if status == STATUS_SWITCHES_FULL:
             yield from _results(pool, _launch(pool, [case], [flight.starts[i]], duration,
-                                              sample_times, rtol, flight.capacity * 8),
+                                              sample_times, rtol, flight.capacity * 8,
+                                              flight.kinks),
                                 duration, sample_times, rtol)
             continue
         if status == STATUS_QUEUE_FULL:
@@ -402,6 +405,7 @@ def _blocks(cases: Iterable[Case], initial_states, size: int) -> Iterator[tuple[
 def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
                     rtol: float = DEFAULT_RTOL, block_size: int | None = None,
                     initial_states: Iterable[np.ndarray | None] | None = None,
+                    orifice_kinks: bool = False,
                     ) -> Iterator[SimulationResult | PhysicalRangeError]:
     """Time histories of many cases on the compiled engine, one block at a time.
 
@@ -427,6 +431,10 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
         Runs per kernel call; default 8 per thread (two blocks are held at a time).
     initial_states : iterable of ndarray or None, optional
         Start state of each run (None: static equilibrium).
+    orifice_kinks : bool
+        Whether each step ends at the next predicted kink of an open
+        orifice's flow law (:mod:`airsusp.engine.orifice_kinks`); off: the
+        steps of the engine before this option, bit for bit.
 
     Yields
     ------
@@ -450,7 +458,8 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
     except Exception as exc:  # raised after the first block's results, in case order
         following, error = None, exc
     if following is None:
-        yield from _results(None, _launch(None, *first, duration, times, rtol, capacity),
+        yield from _results(None, _launch(None, *first, duration, times, rtol, capacity,
+                                          orifice_kinks),
                             duration, times, rtol)
         if error is not None:
             raise error
@@ -459,7 +468,7 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
     # time as each other (numba's workqueue layer forbids it).
     pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="airsusp-time")
     try:
-        flight = _launch(pool, *first, duration, times, rtol, capacity)
+        flight = _launch(pool, *first, duration, times, rtol, capacity, orifice_kinks)
         while flight is not None:
             if following is None and error is None:
                 try:
@@ -468,7 +477,8 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
                     following, error = None, exc
             flight.done.result()
             queued = (None if following is None
-                      else _launch(pool, *following, duration, times, rtol, capacity))
+                      else _launch(pool, *following, duration, times, rtol, capacity,
+                                   orifice_kinks))
             following = None
             yield from _results(pool, flight, duration, times, rtol)
             if error is not None and queued is None:

@@ -105,7 +105,7 @@ def simulate_many(cases: Iterable[Case], duration: float, sample_rate: float = 1
                   progress: Callable[[int], None] | None = None,
                   block_size: int | None = None,
                   initial_states: Iterable[np.ndarray | None] | None = None,
-                  method: str = "DOP853",
+                  method: str = "DOP853", orifice_kinks: bool = False,
                   ) -> Iterator[tuple[int, SimulationResult | PhysicalRangeError]]:
     """Time histories of many cases, yielded one by one in case order.
 
@@ -132,6 +132,9 @@ def simulate_many(cases: Iterable[Case], duration: float, sample_rate: float = 1
         Start state of each run (None: static equilibrium, Eq. (21)).
     method : str
         scipy method of the reference engine.
+    orifice_kinks : bool
+        Batch engine: end each step at the next predicted kink of an open
+        orifice's flow law (:mod:`airsusp.engine.orifice_kinks`).
 
     Yields
     ------
@@ -144,7 +147,7 @@ def simulate_many(cases: Iterable[Case], duration: float, sample_rate: float = 1
 
         runs = simulate_blocks(_checked(cases, duration, sample_rate), duration, sample_rate,
                                DEFAULT_RTOL if rtol is None else float(rtol), block_size,
-                               initial_states)
+                               initial_states, orifice_kinks)
     else:
         runs = _reference_runs(_checked(cases, duration, sample_rate), duration, sample_rate,
                                REFERENCE_RTOL if rtol is None else float(rtol), method,

@@ -1,0 +1,115 @@
+"""Steps that end at the orifice law's kinks (an option of the time-domain engine).
+
+The regularised orifice flow (docs/model.md section 4,
+:func:`~airsusp.physics.orifice.orifice_mass_flow`) is C1 only: its second
+derivative jumps where the signed pressure deficit
+``s = (P_r - P_sp) / max(P_sp, P_r)`` crosses ``-eps``, 0 and ``+eps``
+(the edges of the laminar band and the flow reversal). A Dormand-Prince
+step with such a kink inside has a local error of low order: on a 60 s
+class-C road with the 20 mm valve, 244 of the 388 rejected steps of 4 s
+contain one, and the steps shrink around every flow reversal.
+
+Before each attempt, :func:`kink_step` predicts when ``s`` of each open
+channel next reaches one of the three levels, from its rate at the step's
+start and its change over the last accepted step (a quadratic in time), and
+shortens the step to end there. A kink predicted closer than
+:data:`NEAR` of the step is left inside it (it then lies at the step's
+start or end, where its error is small). The valve laws' switches are
+located as before; only the proposed step length changes.
+
+The channels' pressures are the model's declared ones (each channel's
+spring pressure, the reservoir's right after it).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from airsusp.models import MODELS
+from airsusp.models import layout as L
+from airsusp.models.registry import MAX_CHANNELS
+
+__all__ = ["NEAR", "kink_step", "remember_rates"]
+
+#: A kink predicted within this fraction of the step stays inside it [-].
+NEAR = 0.2
+
+# Per model code: the spring pressure's index of each valve channel (-1: none).
+_PRESSURES = np.full((max(spec.code for spec in MODELS.values()) + 1, MAX_CHANNELS), -1,
+                     dtype=np.int64)
+for _spec in MODELS.values():
+    for _c, (_, _, _pressure) in enumerate(_spec.channels):
+        _PRESSURES[_spec.code, _c] = _pressure
+
+_DIAMETERS = 15  # batch_integrator's scratch: each channel's orifice diameter now [m]
+
+
+@njit(cache=True, inline="always")
+def _deficit_rate(y, f0, spring):
+    """Signed deficit s and its rate ds/dt at the state y with derivative f0."""
+    upstream = max(y[spring], y[spring + 1])
+    return ((y[spring + 1] - y[spring]) / upstream,
+            (f0[spring + 1] - f0[spring]) / upstream)
+
+
+@njit(cache=True, _nrt=False)
+def _first_crossing(s, rate, curvature, eps, h, near):
+    """Earliest tau in (near h, h) where s + rate tau + curvature tau^2 / 2 is -eps, 0 or eps.
+
+    h if there is none.
+    """
+    best = h
+    a = 0.5 * curvature
+    for k in range(3):
+        c = s - (k - 1) * eps
+        if a == 0.0 or abs(a) * h < 1e-3 * abs(rate):
+            if rate != 0.0:
+                tau = -c / rate
+                if near * h < tau < best:
+                    best = tau
+            continue
+        discriminant = rate * rate - 4.0 * a * c
+        if discriminant < 0.0:
+            continue
+        root = math.sqrt(discriminant)
+        q = -0.5 * (rate + (root if rate >= 0.0 else -root))
+        tau = q / a
+        if near * h < tau < best:
+            best = tau
+        if q != 0.0:
+            tau = c / q
+            if near * h < tau < best:
+                best = tau
+    return best
+
+
+@njit(cache=True, _nrt=False)
+def kink_step(problem, y, f0, rates, h_last, h):
+    """The step h [s], shortened to end at the next predicted kink of an open orifice.
+
+    ``f0`` is f(t, y); ``rates`` holds each channel's ds/dt at the start of
+    the last accepted step, of length ``h_last`` [s] (0: no curvature
+    estimate, after a start or a switch).
+    """
+    p = problem[2]
+    diameters = problem[_DIAMETERS]
+    for c in range(diameters.shape[0]):
+        spring = _PRESSURES[problem[0], c]
+        if spring < 0 or not diameters[c] > 0.0:
+            continue
+        s, rate = _deficit_rate(y, f0, spring)
+        curvature = (rate - rates[c]) / h_last if h_last > 0.0 else 0.0
+        h = _first_crossing(s, rate, curvature, p[c * L.PACKED_SIZE + L.ORIFICE_EPS], h, NEAR)
+    return h
+
+
+@njit(cache=True, _nrt=False)
+def remember_rates(problem, y, f0, rates):
+    """Store each channel's ds/dt at (y, f0) into ``rates``, for the next curvature."""
+    for c in range(rates.shape[0]):
+        spring = _PRESSURES[problem[0], c]
+        if spring >= 0:
+            rates[c] = _deficit_rate(y, f0, spring)[1]
