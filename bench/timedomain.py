@@ -114,7 +114,7 @@ def _simulate_workload(params, skip_reference: bool, kinks: bool = False) -> dic
         case = Case(params, road, "fixed", "quarter2")
 
         def run_alone() -> None:
-            for _ in simulate_many([case], DURATION, orifice_kinks=True):
+            for _ in simulate_many([case], DURATION, step_to_kinks=True):
                 pass
     else:
         def run_alone() -> None:
@@ -176,7 +176,7 @@ def _monte_carlo(params, runs: int, rtol: float | None, kinks: bool = False) -> 
 
     start, start_cpu = time.perf_counter(), time.process_time()
     rms = []
-    for _, result in simulate_many(cases(), DURATION, rtol=rtol, orifice_kinks=kinks):
+    for _, result in simulate_many(cases(), DURATION, rtol=rtol, step_to_kinks=kinks):
         if not isinstance(result, Exception):
             z = result.states["body_displacement"]
             rms.append(float(np.sqrt(np.mean(z * z))))
@@ -215,9 +215,9 @@ def _agreement(params, duration: float, rtols: list[float], kinks: bool = False)
     figures: dict = {"duration_s": duration, "reference_rtol": 1e-10, "by_rtol": {}}
     for rtol in rtols:
         _say(f"batch engine, rtol {rtol:g} ...")
-        wall, _, _ = _runs(list(cases.values()), duration, rtol=rtol, orifice_kinks=kinks)
+        wall, _, _ = _runs(list(cases.values()), duration, rtol=rtol, step_to_kinks=kinks)
         got = [r for _, r in simulate_many(list(cases.values()), duration, rtol=rtol,
-                                           orifice_kinks=kinks)]
+                                           step_to_kinks=kinks)]
         rows = {}
         for name, batch, ref, want in zip(cases, got, reference, wanted, strict=True):
             z = ref.states["body_displacement"]
@@ -268,17 +268,17 @@ def main() -> None:
                         help="Comma-separated rtols of the compiled engine for --agreement.")
     parser.add_argument("--agreement-duration", type=float, default=6.0,
                         help="Simulated time of each --agreement run [s].")
-    parser.add_argument("--orifice-kinks", action="store_true",
-                        help="End the compiled engine's steps at the orifice law's kinks "
-                             "(airsusp.engine.orifice_kinks; the CLI command keeps the default).")
+    parser.add_argument("--step-to-kinks", action="store_true",
+                        help="End the compiled engine's steps at the flow's kinks "
+                             "(airsusp.engine.kinks; the CLI command keeps the default).")
     args = parser.parse_args()
     params = load_preset()
     figures: dict = {"load_average": os.getloadavg()[0], "threads": numba.get_num_threads(),
-                     "orifice_kinks": args.orifice_kinks}
+                     "step_to_kinks": args.step_to_kinks}
     if args.agreement:
         rtols = [float(r) for r in args.rtols.split(",") if r]
         figures["agreement"] = _agreement(params, args.agreement_duration, rtols,
-                                          args.orifice_kinks)
+                                          args.step_to_kinks)
         print(json.dumps(figures, indent=1))
         return
     only = [w for w in args.only.split(",") if w]
@@ -288,14 +288,14 @@ def main() -> None:
     if "simulate" in only:
         _say("simulate ...")
         figures["simulate"] = _simulate_workload(params, args.skip_reference_road,
-                                                 args.orifice_kinks)
+                                                 args.step_to_kinks)
     if "compare" in only:
         _say("compare ...")
         figures["compare"] = _compare_workload(params, args.reference_duration)
     if "monte_carlo" in only:
         _say(f"monte carlo, {args.runs} runs ...")
         figures["monte_carlo"] = _monte_carlo(params, args.runs, args.mc_rtol,
-                                              args.orifice_kinks)
+                                              args.step_to_kinks)
         reference_run = figures.get("simulate", {}).get("reference_run_s")
         if reference_run is not None:
             figures["monte_carlo"]["speedup_vs_reference"] = (

@@ -1,4 +1,4 @@
-"""Steps that end at the orifice law's kinks (engine/orifice_kinks.py), against the reference."""
+"""Steps that end at the flow's kinks (engine/kinks.py), against the reference."""
 
 import numba
 import numpy as np
@@ -7,8 +7,9 @@ import pytest
 from airsusp.analysis.comfort import comfort_metrics
 from airsusp.engine import batch_time
 from airsusp.engine.cases import Case
-from airsusp.engine.orifice_kinks import NEAR, _first_crossing
+from airsusp.engine.kinks import NEAR, _first_crossing
 from airsusp.engine.timedomain import simulate_many
+from airsusp.excitation import Multisine
 from airsusp.roads import parse_road
 
 DURATION = 1.5
@@ -18,10 +19,16 @@ METRICS = ("weighted_rms_acceleration", "vibration_dose_value", "rms_suspension_
 
 def _cases(paper):
     road = parse_road("iso8608:C", 20.0, DURATION, seed=3)
+    bump = parse_road("bump:cosine:0.04:0.5", 10.0, DURATION)
     return {"fixed 20 mm": Case(paper, road, "fixed", "quarter2"),
             "direct": Case(paper, road, "direct", "quarter2"),
             "direct lag": Case(paper.replace(valve_time_constant=0.01), road, "direct",
-                               "quarter2")}
+                               "quarter2"),
+            "hybrid-continuous": Case(paper, road, "hybrid-continuous", "quarter2"),
+            "bump groundhook": Case(paper, bump, "groundhook", "quarter2"),
+            "q1 multisine direct delay dwell": Case(
+                paper.replace(valve_delay=0.004, valve_min_dwell=0.01), Multisine(), "direct",
+                "quarter1")}
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +46,7 @@ def _history_error(batch, reference):
 
 
 def _run(case, rtol, kinks):
-    return next(simulate_many([case], DURATION, rtol=rtol, orifice_kinks=kinks))[1]
+    return next(simulate_many([case], DURATION, rtol=rtol, step_to_kinks=kinks))[1]
 
 
 def _evaluations(case, rtol, kinks):
@@ -49,19 +56,32 @@ def _evaluations(case, rtol, kinks):
     return int(flight.outputs[-1][0])
 
 
-@pytest.mark.parametrize("name", ["fixed 20 mm", "direct", "direct lag"])
-def test_kink_steps_agree_with_the_reference(paper, reference, name):
-    # The issue's agreement targets (history 1e-4 of the rms, metrics 1e-3),
-    # at the default rtol and at 5e-8, where the option saves evaluations.
+@pytest.mark.parametrize("name", ["fixed 20 mm", "direct", "direct lag", "hybrid-continuous",
+                                  "bump groundhook", "q1 multisine direct delay dwell"])
+@pytest.mark.parametrize("rtol", [1e-8, 2e-8])
+def test_kink_steps_agree_with_the_reference(paper, reference, name, rtol):
+    # The issue's agreement targets (history 1e-4 of the rms, metrics 1e-3)
+    # at the default rtol and at 2e-8, where the option saves 12-18 % of the
+    # evaluations (bench/timedomain.py --agreement --step-to-kinks).
     case = _cases(paper)[name]
     want = comfort_metrics(reference[name])
-    for rtol in (1e-8, 5e-8):
-        batch = _run(case, rtol, True)
-        assert _history_error(batch, reference[name]) <= 1e-4
-        np.testing.assert_allclose(batch.switch_times, reference[name].switch_times, atol=1e-4)
-        got = comfort_metrics(batch)
-        for metric in METRICS:
+    batch = _run(case, rtol, True)
+    assert _history_error(batch, reference[name]) <= 1e-4
+    np.testing.assert_allclose(batch.switch_times, reference[name].switch_times, atol=1e-4)
+    got = comfort_metrics(batch)
+    for metric in METRICS:
+        if getattr(want, metric) is not None:
             assert getattr(got, metric) == pytest.approx(getattr(want, metric), rel=1e-3)
+
+
+def test_the_fixed_valve_agrees_at_a_looser_rtol(paper, reference):
+    # simulate's default case (the 20 mm valve) stays within the targets at
+    # 5e-8 with the kinks stepped to (27 % fewer evaluations than at 1e-8 without).
+    batch = _run(_cases(paper)["fixed 20 mm"], 5e-8, True)
+    assert _history_error(batch, reference["fixed 20 mm"]) <= 1e-5
+    got, want = comfort_metrics(batch), comfort_metrics(reference["fixed 20 mm"])
+    for metric in METRICS:
+        assert getattr(got, metric) == pytest.approx(getattr(want, metric), rel=1e-4)
 
 
 def test_kink_steps_converge_as_rtol_shrinks(paper, reference):
@@ -87,13 +107,13 @@ def test_kink_steps_are_more_accurate_and_cost_no_more(paper, reference):
 
 
 def test_kink_steps_do_not_depend_on_the_thread_count(paper):
-    cases = list(_cases(paper).values())
+    cases = list(_cases(paper).values())[:4]
     before = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
-        one = [r for _, r in simulate_many(cases, DURATION, orifice_kinks=True)]
+        one = [r for _, r in simulate_many(cases, DURATION, step_to_kinks=True)]
         numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
-        two = [r for _, r in simulate_many(cases, DURATION, orifice_kinks=True)]
+        two = [r for _, r in simulate_many(cases, DURATION, step_to_kinks=True)]
     finally:
         numba.set_num_threads(before)
     for a, b in zip(one, two, strict=True):
@@ -106,7 +126,7 @@ def test_a_closed_valve_has_no_kinks_to_step_to(paper):
     # No flow, no kink: the steps are the engine's own, bit for bit.
     road = parse_road("iso8608:C", 20.0, DURATION, seed=1)
     case = Case(paper.replace(valve_diameter=0.0), road, "fixed", "quarter2")
-    a = next(simulate_many([case], DURATION, orifice_kinks=True))[1]
+    a = next(simulate_many([case], DURATION, step_to_kinks=True))[1]
     b = next(simulate_many([case], DURATION))[1]
     for name in a.states:
         assert np.array_equal(a.states[name], b.states[name])

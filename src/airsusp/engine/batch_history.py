@@ -53,7 +53,7 @@ from airsusp.engine.batch_integrator import (
     record_violation,
     switch_in_step,
 )
-from airsusp.engine.orifice_kinks import kink_step, remember_rates
+from airsusp.engine.kinks import RATE_SIZE, kink_step, remember_rates
 from airsusp.errors import STATUS_CHATTER, STATUS_NONFINITE
 from airsusp.models import layout as L
 
@@ -205,8 +205,7 @@ def _integrate(problem, switching, t, t_end, y, K, work, h, signs, rtol, atol, h
     """Integrate from t to t_end through commands and actuations; return the status.
 
     With ``kinks`` each step is shortened to end at the next predicted kink
-    of an open orifice's flow (:mod:`airsusp.engine.orifice_kinks`; ``rates``
-    its per-channel scratch).
+    of the flow (:mod:`airsusp.engine.kinks`; ``rates`` its scratch).
     """
     n = y.shape[0]
     y_new = work[0]
@@ -235,7 +234,7 @@ def _integrate(problem, switching, t, t_end, y, K, work, h, signs, rtol, atol, h
                 h_last = 0.0
         t_stop = min(t_end, _next_event(actuator, queue)) if switching else t_end
         if kinks:
-            h = kink_step(problem, y, K[0], rates, h_last, h)
+            h = kink_step(problem, t, y, K[0], mode, rates, h_last, h, probe)
         outcome, h, h_try, last, err, status = attempt_step(
             problem, t, h, h_max, t_stop, steps, max_steps, y, K, y_new, stage, mode, rtol, atol,
             counters, violation)
@@ -433,8 +432,8 @@ def run_history(problem, switching, y, sample_times, rtol, atol, h_max, max_step
     counters : ndarray of int64
         Steps, rejected steps, switches, evaluations.
     kinks : bool
-        Whether steps end at the orifice flow's predicted kinks
-        (:mod:`airsusp.engine.orifice_kinks`).
+        Whether steps end at the flow's predicted kinks
+        (:mod:`airsusp.engine.kinks`).
 
     Returns
     -------
@@ -451,7 +450,7 @@ def run_history(problem, switching, y, sample_times, rtol, atol, h_max, max_step
     signs = np.ones(factor_count(problem))
     channels = signs.shape[0] // 2
     actuator = np.zeros((channels, ACTUATOR_SIZE))
-    rates = np.zeros(channels)
+    rates = np.zeros((RATE_SIZE, 2 * channels))
     queue = np.zeros((channels, QUEUE_SIZE, 2))
     for c in range(channels):
         actuator[c, _DELAY] = delay

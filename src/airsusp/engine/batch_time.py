@@ -405,7 +405,7 @@ def _blocks(cases: Iterable[Case], initial_states, size: int) -> Iterator[tuple[
 def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
                     rtol: float = DEFAULT_RTOL, block_size: int | None = None,
                     initial_states: Iterable[np.ndarray | None] | None = None,
-                    orifice_kinks: bool = False,
+                    step_to_kinks: bool = False,
                     ) -> Iterator[SimulationResult | PhysicalRangeError]:
     """Time histories of many cases on the compiled engine, one block at a time.
 
@@ -431,10 +431,11 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
         Runs per kernel call; default 8 per thread (two blocks are held at a time).
     initial_states : iterable of ndarray or None, optional
         Start state of each run (None: static equilibrium).
-    orifice_kinks : bool
-        Whether each step ends at the next predicted kink of an open
-        orifice's flow law (:mod:`airsusp.engine.orifice_kinks`); off: the
-        steps of the engine before this option, bit for bit.
+    step_to_kinks : bool
+        Whether each step ends at the next predicted kink of the flow (an
+        open orifice's law, a continuous valve law's clip;
+        :mod:`airsusp.engine.kinks`); off: the steps of the engine before
+        this option, bit for bit.
 
     Yields
     ------
@@ -459,7 +460,7 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
         following, error = None, exc
     if following is None:
         yield from _results(None, _launch(None, *first, duration, times, rtol, capacity,
-                                          orifice_kinks),
+                                          step_to_kinks),
                             duration, times, rtol)
         if error is not None:
             raise error
@@ -468,7 +469,7 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
     # time as each other (numba's workqueue layer forbids it).
     pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="airsusp-time")
     try:
-        flight = _launch(pool, *first, duration, times, rtol, capacity, orifice_kinks)
+        flight = _launch(pool, *first, duration, times, rtol, capacity, step_to_kinks)
         while flight is not None:
             if following is None and error is None:
                 try:
@@ -478,7 +479,7 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
             flight.done.result()
             queued = (None if following is None
                       else _launch(pool, *following, duration, times, rtol, capacity,
-                                   orifice_kinks))
+                                   step_to_kinks))
             following = None
             yield from _results(pool, flight, duration, times, rtol)
             if error is not None and queued is None:

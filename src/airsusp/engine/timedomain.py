@@ -105,7 +105,7 @@ def simulate_many(cases: Iterable[Case], duration: float, sample_rate: float = 1
                   progress: Callable[[int], None] | None = None,
                   block_size: int | None = None,
                   initial_states: Iterable[np.ndarray | None] | None = None,
-                  method: str = "DOP853", orifice_kinks: bool = False,
+                  method: str = "DOP853", step_to_kinks: bool = False,
                   ) -> Iterator[tuple[int, SimulationResult | PhysicalRangeError]]:
     """Time histories of many cases, yielded one by one in case order.
 
@@ -132,9 +132,10 @@ def simulate_many(cases: Iterable[Case], duration: float, sample_rate: float = 1
         Start state of each run (None: static equilibrium, Eq. (21)).
     method : str
         scipy method of the reference engine.
-    orifice_kinks : bool
-        Batch engine: end each step at the next predicted kink of an open
-        orifice's flow law (:mod:`airsusp.engine.orifice_kinks`).
+    step_to_kinks : bool
+        Batch engine: end each step at the next predicted kink of the flow
+        (an open orifice's law, a continuous valve law's clip;
+        :mod:`airsusp.engine.kinks`).
 
     Yields
     ------
@@ -147,7 +148,7 @@ def simulate_many(cases: Iterable[Case], duration: float, sample_rate: float = 1
 
         runs = simulate_blocks(_checked(cases, duration, sample_rate), duration, sample_rate,
                                DEFAULT_RTOL if rtol is None else float(rtol), block_size,
-                               initial_states, orifice_kinks)
+                               initial_states, step_to_kinks)
     else:
         runs = _reference_runs(_checked(cases, duration, sample_rate), duration, sample_rate,
                                REFERENCE_RTOL if rtol is None else float(rtol), method,

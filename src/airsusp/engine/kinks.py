@@ -1,6 +1,8 @@
-"""Steps that end at the orifice law's kinks (an option of the time-domain engine).
+"""Steps that end at the flow's kinks (an option of the time-domain engine).
 
-The regularised orifice flow (docs/model.md section 4,
+The orifice flow sees two kinds of kink that no located switch marks.
+
+**The orifice law.** The regularised orifice flow (docs/model.md section 4,
 :func:`~airsusp.physics.orifice.orifice_mass_flow`) is C1 only: its second
 derivative jumps where the signed pressure deficit
 ``s = (P_r - P_sp) / max(P_sp, P_r)`` crosses ``-eps``, 0 and ``+eps``
@@ -17,6 +19,12 @@ shortens the step to end there. A kink predicted closer than
 start or end, where its error is small). The valve laws' switches are
 located as before; only the proposed step length changes.
 
+**The continuous laws' clip.** A continuous law opens the valve by
+``u = clip(f1 / f2, 0, 1)`` (docs/valve-laws.md): u reaches 1 where
+``f1 = f2`` in mode 1, a kink of the commanded diameter. Its distance
+``g = f1 - f2`` is predicted the same way, its rate taken along the state's
+rate (a difference of the factors, no right-hand side).
+
 The channels' pressures are the model's declared ones (each channel's
 spring pressure, the reservoir's right after it).
 """
@@ -28,11 +36,13 @@ import math
 import numpy as np
 from numba import njit
 
+from airsusp.control import SKYHOOK_CONTINUOUS
+from airsusp.engine.batch_integrator import raw_factors
 from airsusp.models import MODELS
 from airsusp.models import layout as L
 from airsusp.models.registry import MAX_CHANNELS
 
-__all__ = ["NEAR", "kink_step", "remember_rates"]
+__all__ = ["NEAR", "RATE_SIZE", "kink_step", "remember_rates"]
 
 #: A kink predicted within this fraction of the step stays inside it [-].
 NEAR = 0.2
@@ -45,6 +55,11 @@ for _spec in MODELS.values():
         _PRESSURES[_spec.code, _c] = _pressure
 
 _DIAMETERS = 15  # batch_integrator's scratch: each channel's orifice diameter now [m]
+#: Rows of the scratch ``rates`` (shape (RATE_SIZE, 2 x channels)): each
+#: channel's deficit rate and clip-distance rate at the last accepted step's
+#: start, and two rows for the factors now and ahead.
+RATE_SIZE = 4
+_PROBE = 1e-3  # the factors' rate: a difference over this fraction of the step
 
 
 @njit(cache=True, inline="always")
@@ -87,29 +102,58 @@ def _first_crossing(s, rate, curvature, eps, h, near):
 
 
 @njit(cache=True, _nrt=False)
-def kink_step(problem, y, f0, rates, h_last, h):
-    """The step h [s], shortened to end at the next predicted kink of an open orifice.
+def kink_step(problem, t, y, f0, mode, rates, h_last, h, probe):
+    """The step h [s], shortened to end at the next predicted kink.
 
-    ``f0`` is f(t, y); ``rates`` holds each channel's ds/dt at the start of
-    the last accepted step, of length ``h_last`` [s] (0: no curvature
-    estimate, after a start or a switch).
+    ``f0`` is f(t, y) in valve ``mode``; ``rates`` (shape (RATE_SIZE,
+    2 x channels)) holds each channel's rates at the start of the last accepted
+    step, of length ``h_last`` [s] (0: no curvature estimate, after a start
+    or a switch); ``probe`` is a state-sized scratch row.
     """
     p = problem[2]
     diameters = problem[_DIAMETERS]
-    for c in range(diameters.shape[0]):
+    channels = diameters.shape[0]
+    for c in range(channels):
         spring = _PRESSURES[problem[0], c]
         if spring < 0 or not diameters[c] > 0.0:
             continue
         s, rate = _deficit_rate(y, f0, spring)
-        curvature = (rate - rates[c]) / h_last if h_last > 0.0 else 0.0
+        curvature = (rate - rates[0, c]) / h_last if h_last > 0.0 else 0.0
         h = _first_crossing(s, rate, curvature, p[c * L.PACKED_SIZE + L.ORIFICE_EPS], h, NEAR)
+    if problem[1] >= SKYHOOK_CONTINUOUS:
+        _clip_rates(problem, t, y, f0, h, probe, rates)
+        for c in range(channels):
+            if (mode >> c) & 1:
+                g = rates[2, 2 * c] - rates[2, 2 * c + 1]
+                rate = rates[3, c]
+                curvature = (rate - rates[1, c]) / h_last if h_last > 0.0 else 0.0
+                h = _first_crossing(g, rate, curvature, 0.0, h, NEAR)
     return h
 
 
 @njit(cache=True, _nrt=False)
+def _clip_rates(problem, t, y, f0, h, probe, rates):
+    """Each channel's f1 - f2 into rates[2] (f1, f2 by pairs) and its rate into rates[3]."""
+    delta = _PROBE * h
+    for i in range(y.shape[0]):
+        probe[i] = y[i] + delta * f0[i]
+    now = rates[2]
+    ahead = rates[3]
+    raw_factors(problem, t + delta, probe, ahead)
+    raw_factors(problem, t, y, now)
+    for c in range(now.shape[0] // 2):
+        ahead[c] = ((ahead[2 * c] - ahead[2 * c + 1]) - (now[2 * c] - now[2 * c + 1])) / delta
+
+
+@njit(cache=True, _nrt=False)
 def remember_rates(problem, y, f0, rates):
-    """Store each channel's ds/dt at (y, f0) into ``rates``, for the next curvature."""
-    for c in range(rates.shape[0]):
+    """Keep the rates of the step just accepted (from its start), for the next curvature.
+
+    The deficit rates are taken at (y, f0); the clip distances' rates are
+    those :func:`kink_step` computed for this step.
+    """
+    for c in range(rates.shape[1] // 2):
         spring = _PRESSURES[problem[0], c]
         if spring >= 0:
-            rates[c] = _deficit_rate(y, f0, spring)[1]
+            rates[0, c] = _deficit_rate(y, f0, spring)[1]
+        rates[1, c] = rates[3, c]
