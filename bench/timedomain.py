@@ -101,7 +101,8 @@ def _timed(function, *args, **kwargs) -> tuple[float, float]:
     return time.perf_counter() - start, time.process_time() - start_cpu
 
 
-def _simulate_workload(params, skip_reference: bool, kinks: bool = False) -> dict:
+def _simulate_workload(params, skip_reference: bool, kinks: bool = False,
+                       rtol: float | None = None) -> dict:
     with tempfile.TemporaryDirectory() as folder:
         out = str(Path(folder) / "road.nc")
         argv = ["simulate", "--model", "quarter2", "--road", "iso8608:C", "--speed",
@@ -109,12 +110,12 @@ def _simulate_workload(params, skip_reference: bool, kinks: bool = False) -> dic
         first = _cli(argv)
         end_to_end = min(_cli(argv) for _ in range(3))
     road = parse_road("iso8608:C", SPEED, DURATION)
-    if kinks:
+    if kinks or rtol is not None:
         # airsusp.simulate has no such option: the same run through simulate_many.
         case = Case(params, road, "fixed", "quarter2")
 
         def run_alone() -> None:
-            for _ in simulate_many([case], DURATION, step_to_kinks=True):
+            for _ in simulate_many([case], DURATION, rtol=rtol, step_to_kinks=kinks):
                 pass
     else:
         def run_alone() -> None:
@@ -268,13 +269,15 @@ def main() -> None:
                         help="Comma-separated rtols of the compiled engine for --agreement.")
     parser.add_argument("--agreement-duration", type=float, default=6.0,
                         help="Simulated time of each --agreement run [s].")
+    parser.add_argument("--rtol", type=float, default=None,
+                        help="rtol of the simulate workload's run alone (default: the engine's).")
     parser.add_argument("--step-to-kinks", action="store_true",
                         help="End the compiled engine's steps at the flow's kinks "
                              "(airsusp.engine.kinks; the CLI command keeps the default).")
     args = parser.parse_args()
     params = load_preset()
     figures: dict = {"load_average": os.getloadavg()[0], "threads": numba.get_num_threads(),
-                     "step_to_kinks": args.step_to_kinks}
+                     "step_to_kinks": args.step_to_kinks, "rtol": args.rtol}
     if args.agreement:
         rtols = [float(r) for r in args.rtols.split(",") if r]
         figures["agreement"] = _agreement(params, args.agreement_duration, rtols,
@@ -288,7 +291,7 @@ def main() -> None:
     if "simulate" in only:
         _say("simulate ...")
         figures["simulate"] = _simulate_workload(params, args.skip_reference_road,
-                                                 args.step_to_kinks)
+                                                 args.step_to_kinks, args.rtol)
     if "compare" in only:
         _say("compare ...")
         figures["compare"] = _compare_workload(params, args.reference_duration)
