@@ -41,14 +41,18 @@ from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.models.registry import MAX_CHANNELS, MAX_PACKED, MAX_STATES, MAX_TRACKS
 from airsusp.result import SimulationResult
 
-__all__ = ["DEFAULT_RTOL", "channel_extras", "compile_kernel", "sample_times_for",
-           "simulate_blocks", "start_state", "state_names"]
+__all__ = ["DEFAULT_RTOL", "DEFAULT_STEP_TO_KINKS", "channel_extras", "compile_kernel",
+           "sample_times_for", "simulate_blocks", "start_state", "state_names"]
 
 #: Default relative tolerance of the compiled time-domain engine [-]
 #: (absolute tolerances are it times each state's scale,
 #: :func:`~airsusp.engine.reference.state_scales`); its accuracy against the
 #: reference engine is in docs/performance.md.
 DEFAULT_RTOL = 1e-8
+#: Whether the steps end at the flow's predicted kinks unless asked
+#: otherwise (:mod:`airsusp.engine.kinks`; with it, rtol 2e-8 keeps every
+#: road case of the agreement matrix within 6e-5 of the r.m.s.).
+DEFAULT_STEP_TO_KINKS = False
 _MAX_STATES = MAX_STATES
 
 
@@ -405,7 +409,7 @@ def _blocks(cases: Iterable[Case], initial_states, size: int) -> Iterator[tuple[
 def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
                     rtol: float = DEFAULT_RTOL, block_size: int | None = None,
                     initial_states: Iterable[np.ndarray | None] | None = None,
-                    step_to_kinks: bool = False,
+                    step_to_kinks: bool = DEFAULT_STEP_TO_KINKS,
                     ) -> Iterator[SimulationResult | PhysicalRangeError]:
     """Time histories of many cases on the compiled engine, one block at a time.
 
@@ -434,7 +438,8 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
     step_to_kinks : bool
         Whether each step ends at the next predicted kink of the flow (an
         open orifice's law, a continuous valve law's clip;
-        :mod:`airsusp.engine.kinks`); off: the steps of the engine before
+        :mod:`airsusp.engine.kinks`); default
+        :data:`DEFAULT_STEP_TO_KINKS`; off: the steps of the engine before
         this option, bit for bit.
 
     Yields

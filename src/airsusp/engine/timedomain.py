@@ -105,7 +105,7 @@ def simulate_many(cases: Iterable[Case], duration: float, sample_rate: float = 1
                   progress: Callable[[int], None] | None = None,
                   block_size: int | None = None,
                   initial_states: Iterable[np.ndarray | None] | None = None,
-                  method: str = "DOP853", step_to_kinks: bool = False,
+                  method: str = "DOP853", step_to_kinks: bool | None = None,
                   ) -> Iterator[tuple[int, SimulationResult | PhysicalRangeError]]:
     """Time histories of many cases, yielded one by one in case order.
 
@@ -132,10 +132,11 @@ def simulate_many(cases: Iterable[Case], duration: float, sample_rate: float = 1
         Start state of each run (None: static equilibrium, Eq. (21)).
     method : str
         scipy method of the reference engine.
-    step_to_kinks : bool
+    step_to_kinks : bool, optional
         Batch engine: end each step at the next predicted kink of the flow
         (an open orifice's law, a continuous valve law's clip;
-        :mod:`airsusp.engine.kinks`).
+        :mod:`airsusp.engine.kinks`). Default
+        :data:`~airsusp.engine.batch_time.DEFAULT_STEP_TO_KINKS`.
 
     Yields
     ------
@@ -144,11 +145,12 @@ def simulate_many(cases: Iterable[Case], duration: float, sample_rate: float = 1
     """
     check_time_options(_Probe(), duration, sample_rate, rtol, method, engine)
     if engine == "batch":
-        from airsusp.engine.batch_time import DEFAULT_RTOL, simulate_blocks
+        from airsusp.engine.batch_time import DEFAULT_RTOL, DEFAULT_STEP_TO_KINKS, simulate_blocks
 
         runs = simulate_blocks(_checked(cases, duration, sample_rate), duration, sample_rate,
                                DEFAULT_RTOL if rtol is None else float(rtol), block_size,
-                               initial_states, step_to_kinks)
+                               initial_states,
+                               DEFAULT_STEP_TO_KINKS if step_to_kinks is None else step_to_kinks)
     else:
         runs = _reference_runs(_checked(cases, duration, sample_rate), duration, sample_rate,
                                REFERENCE_RTOL if rtol is None else float(rtol), method,
