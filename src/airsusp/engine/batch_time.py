@@ -41,14 +41,18 @@ from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.models.registry import MAX_CHANNELS, MAX_PACKED, MAX_STATES, MAX_TRACKS
 from airsusp.result import SimulationResult
 
-__all__ = ["DEFAULT_RTOL", "channel_extras", "compile_kernel", "sample_times_for",
-           "simulate_blocks", "start_state", "state_names"]
+__all__ = ["DEFAULT_RTOL", "DEFAULT_STEP_TO_KINKS", "channel_extras", "compile_kernel",
+           "sample_times_for", "simulate_blocks", "start_state", "state_names"]
 
 #: Default relative tolerance of the compiled time-domain engine [-]
 #: (absolute tolerances are it times each state's scale,
 #: :func:`~airsusp.engine.reference.state_scales`); its accuracy against the
 #: reference engine is in docs/performance.md.
 DEFAULT_RTOL = 1e-8
+#: Whether the steps end at the flow's predicted kinks unless asked
+#: otherwise (:mod:`airsusp.engine.kinks`; with it, rtol 2e-8 keeps every
+#: road case of the agreement matrix within 6e-5 of the r.m.s.).
+DEFAULT_STEP_TO_KINKS = False
 _MAX_STATES = MAX_STATES
 
 
@@ -158,8 +162,8 @@ def _pack(cases: list[Case], starts: list[tuple[np.ndarray, bool]], rtol: float)
 def _kernel(models, laws, switching, n_states, velocity_index, pressure_index, params,
             geometry_offsets, heights, volumes, areas, extrapolate, kinds, excitation_counts,
             excitation, initial, given_valve, lagged, atol, h_max, delay, dwell, tracks, channels,
-            rtol, max_steps, sample_times, samples, inputs, diameters, commanded, switch_times,
-            switch_counts,
+            rtol, kinks, max_steps, sample_times, samples, inputs, diameters, commanded,
+            switch_times, switch_counts,
             initial_modes, statuses, violation, evaluations):
     """Every run of the block on its own thread (numba prange)."""
     for i in prange(models.shape[0]):
@@ -176,19 +180,22 @@ def _kernel(models, laws, switching, n_states, velocity_index, pressure_index, p
         y = initial[i, :n].copy()
         counters = np.zeros(COUNTERS, np.int64)
         count = np.zeros(1, np.int64)
-        run_samples = samples[i, :, :n]
+        # Each output array is (run, quantity, sample): one quantity's samples
+        # are contiguous, so a result takes them with one memcpy.
+        run_samples = samples[i, :n, :].T
         mode, status = run_history(problem, switching[i], y, sample_times, rtol,
                                    np.ascontiguousarray(atol[i, :n]), h_max[i], max_steps,
                                    delay[i], dwell[i], given_valve[i], run_samples,
-                                   switch_times[i], count, violation[i, :n + 1], counters)
+                                   switch_times[i], count, violation[i, :n + 1], counters,
+                                   kinks)
         switch_counts[i] = count[0]
         initial_modes[i] = mode
         statuses[i] = status
         evaluations[i] = counters[EVALUATIONS]
         if status == 0:
             sample_outputs(problem, sample_times, run_samples, mode,
-                           switch_times[i, :, :count[0]], switching[i], lagged[i], inputs[i],
-                           diameters[i, :, :channels[i]], commanded[i, :, :channels[i]])
+                           switch_times[i, :, :count[0]], switching[i], lagged[i], inputs[i].T,
+                           diameters[i, :channels[i], :].T, commanded[i, :channels[i], :].T)
 
 
 _COMPILED: list = []
@@ -229,27 +236,31 @@ class _Flight:
     block: _Block
     outputs: tuple
     capacity: int
+    kinks: bool
     done: Future
 
 
-def _launch(pool: ThreadPoolExecutor, cases: list[Case], starts: list, duration: float,
-            sample_times: np.ndarray, rtol: float, capacity: int) -> _Flight:
-    """Pack a block (in this thread) and start its kernel on the kernel thread."""
+def _launch(pool: ThreadPoolExecutor | None, cases: list[Case], starts: list, duration: float,
+            sample_times: np.ndarray, rtol: float, capacity: int, kinks: bool) -> _Flight:
+    """Pack a block (in this thread) and start its kernel on the kernel thread.
+
+    Without a pool (a call of one block) the kernel runs in this thread.
+    """
     block = _pack(cases, starts, rtol)
     count = len(cases)
     width = int(block.n_states.max())
     n_samples = sample_times.size
-    outputs = (np.empty((count, n_samples, width)),       # samples
-               np.zeros((count, n_samples, 2 * MAX_TRACKS)),  # inputs
-               np.empty((count, n_samples, MAX_CHANNELS)),    # diameters
-               np.empty((count, n_samples, MAX_CHANNELS)),    # commanded
+    outputs = (np.empty((count, width, n_samples)),       # samples
+               np.zeros((count, 2 * MAX_TRACKS, n_samples)),  # inputs
+               np.empty((count, MAX_CHANNELS, n_samples)),    # diameters
+               np.empty((count, MAX_CHANNELS, n_samples)),    # commanded
                np.empty((count, 2, capacity)),                # switch times
                np.zeros(count, np.int64),                     # switch counts
                np.zeros(count, np.int64),                     # initial modes
                np.zeros(count, np.int64),                     # statuses
                np.zeros((count, _MAX_STATES + 1)),            # violation
                np.zeros(count, np.int64))                     # evaluations
-    arguments = (*(getattr(block, f.name) for f in fields(_Block)), rtol,
+    arguments = (*(getattr(block, f.name) for f in fields(_Block)), rtol, kinks,
                  int(5_000_000 + 200_000 * duration), sample_times, *outputs)
     threads = numba.get_num_threads()
 
@@ -260,18 +271,28 @@ def _launch(pool: ThreadPoolExecutor, cases: list[Case], starts: list, duration:
         with numba.parallel_chunksize(1):
             _compiled()(*arguments)
 
-    return _Flight(cases, starts, block, outputs, capacity, pool.submit(run))
+    if pool is None:
+        # The only block: nothing to overlap with, so no kernel thread to
+        # start and join (2-8 ms of a 60 s road run's 66 ms).
+        done: Future = Future()
+        run()
+        done.set_result(None)
+        return _Flight(cases, starts, block, outputs, capacity, kinks, done)
+    return _Flight(cases, starts, block, outputs, capacity, kinks, pool.submit(run))
 
 
-def _results(pool: ThreadPoolExecutor, flight: _Flight, duration: float,
+def _results(pool: ThreadPoolExecutor | None, flight: _Flight, duration: float,
              sample_times: np.ndarray, rtol: float
              ) -> Iterator[SimulationResult | PhysicalRangeError]:
     """Wait for a block's kernel; yield each run's result or error, in order.
 
     Each result is copied out of the block's arrays only when it is taken,
-    so the block's histories are held once (plus the result in hand).
+    so the block's histories are held once (plus the result in hand). A
+    block of one run hands out its arrays themselves (nothing else holds
+    them): no copy (5 ms of a 60 s road run on a loaded machine).
     """
     flight.done.result()
+    take = _own if len(flight.cases) == 1 else np.copy
     (samples, inputs, diameters, commanded, switch_times, switch_counts, initial_modes,
      statuses, violation, _) = flight.outputs
     block = flight.block
@@ -281,7 +302,8 @@ def _results(pool: ThreadPoolExecutor, flight: _Flight, duration: float,
         n = len(names)
         if status == STATUS_SWITCHES_FULL:
             yield from _results(pool, _launch(pool, [case], [flight.starts[i]], duration,
-                                              sample_times, rtol, flight.capacity * 8),
+                                              sample_times, rtol, flight.capacity * 8,
+                                              flight.kinks),
                                 duration, sample_times, rtol)
             continue
         if status == STATUS_QUEUE_FULL:
@@ -294,17 +316,22 @@ def _results(pool: ThreadPoolExecutor, flight: _Flight, duration: float,
             continue
         extras = {}
         if block.lagged[i]:
-            extras["commanded_valve_diameter"] = commanded[i, :, 0].copy()
-        extras.update(channel_extras(case, inputs[i], diameters[i], commanded[i],
+            extras["commanded_valve_diameter"] = take(commanded[i, 0])
+        extras.update(channel_extras(case, inputs[i].T, diameters[i].T, commanded[i].T,
                                       bool(block.lagged[i])))
         model_names = case.model.state_names
         yield SimulationResult(
-            sample_times.copy(), {name: samples[i, :, k].copy()
+            sample_times.copy(), {name: take(samples[i, k])
                                   for k, name in enumerate(model_names)},
-            inputs[i, :, 0].copy(), inputs[i, :, 1].copy(), diameters[i, :, 0].copy(),
+            take(inputs[i, 0]), take(inputs[i, 1]), take(diameters[i, 0]),
             switch_times[i, 0, :switch_counts[i]].copy(),
             case.model.parameters_mapping(case.params), case.model.name,
             case.controller.name, extras=extras)
+
+
+def _own(values: np.ndarray) -> np.ndarray:
+    """A block's array handed out as it is (the block holds one run)."""
+    return values
 
 
 def channel_extras(case: Case, inputs: np.ndarray, diameters: np.ndarray,
@@ -382,6 +409,7 @@ def _blocks(cases: Iterable[Case], initial_states, size: int) -> Iterator[tuple[
 def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
                     rtol: float = DEFAULT_RTOL, block_size: int | None = None,
                     initial_states: Iterable[np.ndarray | None] | None = None,
+                    step_to_kinks: bool = DEFAULT_STEP_TO_KINKS,
                     ) -> Iterator[SimulationResult | PhysicalRangeError]:
     """Time histories of many cases on the compiled engine, one block at a time.
 
@@ -407,6 +435,12 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
         Runs per kernel call; default 8 per thread (two blocks are held at a time).
     initial_states : iterable of ndarray or None, optional
         Start state of each run (None: static equilibrium).
+    step_to_kinks : bool
+        Whether each step ends at the next predicted kink of the flow (an
+        open orifice's law, a continuous valve law's clip;
+        :mod:`airsusp.engine.kinks`); default
+        :data:`DEFAULT_STEP_TO_KINKS`; off: the steps of the engine before
+        this option, bit for bit.
 
     Yields
     ------
@@ -422,22 +456,38 @@ def simulate_blocks(cases: Iterable[Case], duration: float, sample_rate: float,
     first = next(blocks, None)
     if first is None:
         return
+    # The second block is taken before the first kernel starts: a call of
+    # one block (a single run) then runs its kernel in this thread.
+    error = None
+    try:
+        following = next(blocks, None)
+    except Exception as exc:  # raised after the first block's results, in case order
+        following, error = None, exc
+    if following is None:
+        yield from _results(None, _launch(None, *first, duration, times, rtol, capacity,
+                                          step_to_kinks),
+                            duration, times, rtol)
+        if error is not None:
+            raise error
+        return
     # One kernel thread per call: this call's kernels never run at the same
     # time as each other (numba's workqueue layer forbids it).
     pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="airsusp-time")
     try:
-        flight = _launch(pool, *first, duration, times, rtol, capacity)
+        flight = _launch(pool, *first, duration, times, rtol, capacity, step_to_kinks)
         while flight is not None:
-            error = None
-            try:
-                following = next(blocks, None)
-            except Exception as exc:  # raised after this block's results, in case order
-                following, error = None, exc
+            if following is None and error is None:
+                try:
+                    following = next(blocks, None)
+                except Exception as exc:  # raised after this block's results, in case order
+                    following, error = None, exc
             flight.done.result()
             queued = (None if following is None
-                      else _launch(pool, *following, duration, times, rtol, capacity))
+                      else _launch(pool, *following, duration, times, rtol, capacity,
+                                   step_to_kinks))
+            following = None
             yield from _results(pool, flight, duration, times, rtol)
-            if error is not None:
+            if error is not None and queued is None:
                 raise error
             flight = queued
     finally:
