@@ -43,7 +43,7 @@ HARMONIC = 0
 SAMPLED = 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def excitation_input(kind: int, time: float, first: np.ndarray, second: np.ndarray,
                      third: np.ndarray):
     """Input displacement [m] and velocity [m/s] at ``time`` [s].

@@ -68,6 +68,7 @@ __all__ = [
     "count_rapid_switch",
     "simultaneous",
     "derivative",
+    "derivative_inline",
     "factor_count",
     "factor_values",
     "flip_signs",
@@ -268,7 +269,18 @@ def derivative(problem, t, y, dy, mode):
     With lagging valves (``valve_time_constant`` tau > 0, a switching law)
     the state ends with each channel's actual diameter d [m],
     ``tau d' = d_cmd - d`` (docs/valve-laws.md), and the orifice sees d.
+    (:func:`derivative_inline`, as a function of its own.)
     """
+    return derivative_inline(problem, t, y, dy, mode)
+
+
+# Inlined into the stage loop of _step (6 of the 7 evaluations of a step):
+# a call of a compiled function copies its arguments, and the problem tuple
+# flattens to about 125 words (1 KB) - measured: those copies were 11 % of a
+# 60 s road run and 7 % of the paper workload. Same code, so same bits.
+@njit(cache=True, inline="always")
+def derivative_inline(problem, t, y, dy, mode):
+    """:func:`derivative`, inlined into its caller (the hot loops)."""
     model = problem[0]
     p = problem[2]
     inputs = input_values(problem, t)
@@ -415,7 +427,7 @@ def _step(problem, t, h, y, K, y_new, stage, mode):
         if s == 6:
             for i in range(n):
                 y_new[i] = stage[i]
-        status = derivative(problem, t + _C[s] * h, stage, K[s], mode)
+        status = derivative_inline(problem, t + _C[s] * h, stage, K[s], mode)
         if status != 0:
             return status
     return 0

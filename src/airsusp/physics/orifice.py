@@ -127,7 +127,7 @@ def orifice_mass_flow_exact(spring_pressure: float, reservoir_pressure: float,
                                    discharge_coefficient, gas_constant, temperature)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def orifice_mass_flow(spring_pressure: float, reservoir_pressure: float,
                       valve_diameter: float, discharge_coefficient: float,
                       gas_constant: float, temperature: float,
