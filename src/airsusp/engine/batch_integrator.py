@@ -411,7 +411,9 @@ def fill_samples(y, D, t, h, until, end_state, t_end, sample_times, samples, nex
     return next_sample
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+# Inlined into attempt_step, its one caller: one copy of the problem tuple
+# (about 1 KB, see derivative_inline) less per step.
+@njit(cache=True, inline="always")
 def _step(problem, t, h, y, K, y_new, stage, mode):
     """One Dormand-Prince step from (t, y) with K[0] = f(t, y); fills K[1:], y_new.
 
