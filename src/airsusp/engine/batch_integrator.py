@@ -68,6 +68,7 @@ __all__ = [
     "count_rapid_switch",
     "simultaneous",
     "derivative",
+    "derivative_inline",
     "factor_count",
     "factor_values",
     "flip_signs",
@@ -268,7 +269,18 @@ def derivative(problem, t, y, dy, mode):
     With lagging valves (``valve_time_constant`` tau > 0, a switching law)
     the state ends with each channel's actual diameter d [m],
     ``tau d' = d_cmd - d`` (docs/valve-laws.md), and the orifice sees d.
+    (:func:`derivative_inline`, as a function of its own.)
     """
+    return derivative_inline(problem, t, y, dy, mode)
+
+
+# Inlined into the stage loop of _step (6 of the 7 evaluations of a step):
+# a call of a compiled function copies its arguments, and the problem tuple
+# flattens to about 125 words (1 KB) - measured: those copies were 11 % of a
+# 60 s road run and 7 % of the paper workload. Same code, so same bits.
+@njit(cache=True, inline="always")
+def derivative_inline(problem, t, y, dy, mode):
+    """:func:`derivative`, inlined into its caller (the hot loops)."""
     model = problem[0]
     p = problem[2]
     inputs = input_values(problem, t)
@@ -399,7 +411,9 @@ def fill_samples(y, D, t, h, until, end_state, t_end, sample_times, samples, nex
     return next_sample
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+# Inlined into attempt_step, its one caller: one copy of the problem tuple
+# (about 1 KB, see derivative_inline) less per step.
+@njit(cache=True, inline="always")
 def _step(problem, t, h, y, K, y_new, stage, mode):
     """One Dormand-Prince step from (t, y) with K[0] = f(t, y); fills K[1:], y_new.
 
@@ -415,7 +429,7 @@ def _step(problem, t, h, y, K, y_new, stage, mode):
         if s == 6:
             for i in range(n):
                 y_new[i] = stage[i]
-        status = derivative(problem, t + _C[s] * h, stage, K[s], mode)
+        status = derivative_inline(problem, t + _C[s] * h, stage, K[s], mode)
         if status != 0:
             return status
     return 0
