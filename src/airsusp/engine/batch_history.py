@@ -291,7 +291,7 @@ def _integrate(problem, switching, t, t_end, y, K, work, h, signs, rtol, atol, h
             h_last = 0.0
             continue
         if kinks:
-            remember_rates(problem, y, K[0], rates)
+            remember_rates(rates)
             h_last = h_try
         t_new = t_stop if last else t + h_try
         if next_sample < n_samples and sample_times[next_sample] <= t_new:

@@ -57,17 +57,17 @@ for _spec in MODELS.values():
 _DIAMETERS = 15  # batch_integrator's scratch: each channel's orifice diameter now [m]
 #: Rows of the scratch ``rates`` (shape (RATE_SIZE, 2 x channels)): each
 #: channel's deficit rate and clip-distance rate at the last accepted step's
-#: start, and two rows for the factors now and ahead.
-RATE_SIZE = 4
+#: start, two rows for the factors now and ahead (the clip distance's rate
+#: now in the second), and the deficit rate now.
+RATE_SIZE = 5
 _PROBE = 1e-3  # the factors' rate: a difference over this fraction of the step
 
 
 @njit(cache=True, inline="always")
 def _deficit_rate(y, f0, spring):
     """Signed deficit s and its rate ds/dt at the state y with derivative f0."""
-    upstream = max(y[spring], y[spring + 1])
-    return ((y[spring + 1] - y[spring]) / upstream,
-            (f0[spring + 1] - f0[spring]) / upstream)
+    scale = 1.0 / max(y[spring], y[spring + 1])
+    return (y[spring + 1] - y[spring]) * scale, (f0[spring + 1] - f0[spring]) * scale
 
 
 @njit(cache=True, _nrt=False)
@@ -78,8 +78,12 @@ def _first_crossing(s, rate, curvature, eps, h, near):
     """
     best = h
     a = 0.5 * curvature
+    # A level farther than the quadratic can move within h has no root in it.
+    reach = abs(rate) * h + abs(a) * h * h
     for k in range(3):
         c = s - (k - 1) * eps
+        if abs(c) > reach:
+            continue
         if a == 0.0 or abs(a) * h < 1e-3 * abs(rate):
             if rate != 0.0:
                 tau = -c / rate
@@ -101,33 +105,49 @@ def _first_crossing(s, rate, curvature, eps, h, near):
     return best
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always")
 def kink_step(problem, t, y, f0, mode, rates, h_last, h, probe):
     """The step h [s], shortened to end at the next predicted kink.
 
     ``f0`` is f(t, y) in valve ``mode``; ``rates`` (shape (RATE_SIZE,
     2 x channels)) holds each channel's rates at the start of the last accepted
     step, of length ``h_last`` [s] (0: no curvature estimate, after a start
-    or a switch); ``probe`` is a state-sized scratch row.
+    or a switch); ``probe`` is a state-sized scratch row. Inlined: the
+    orifice part takes the problem's few fields it reads, not the whole
+    tuple (passing it cost about 90 ns a step).
     """
-    p = problem[2]
-    diameters = problem[_DIAMETERS]
-    channels = diameters.shape[0]
-    for c in range(channels):
-        spring = _PRESSURES[problem[0], c]
-        if spring < 0 or not diameters[c] > 0.0:
+    h = _orifice_step(problem[0], problem[2], problem[_DIAMETERS], y, f0, rates, h_last, h)
+    if problem[1] >= SKYHOOK_CONTINUOUS:
+        h = _clip_step(problem, t, y, f0, mode, rates, h_last, h, probe)
+    return h
+
+
+@njit(cache=True, _nrt=False)
+def _orifice_step(model, p, diameters, y, f0, rates, h_last, h):
+    """The step h [s], shortened to the next predicted kink of an open orifice's flow."""
+    for c in range(diameters.shape[0]):
+        spring = _PRESSURES[model, c]
+        if spring < 0:
             continue
         s, rate = _deficit_rate(y, f0, spring)
+        rates[4, c] = rate
+        if not diameters[c] > 0.0:
+            continue
         curvature = (rate - rates[0, c]) / h_last if h_last > 0.0 else 0.0
         h = _first_crossing(s, rate, curvature, p[c * L.PACKED_SIZE + L.ORIFICE_EPS], h, NEAR)
-    if problem[1] >= SKYHOOK_CONTINUOUS:
-        _clip_rates(problem, t, y, f0, h, probe, rates)
-        for c in range(channels):
-            if (mode >> c) & 1:
-                g = rates[2, 2 * c] - rates[2, 2 * c + 1]
-                rate = rates[3, c]
-                curvature = (rate - rates[1, c]) / h_last if h_last > 0.0 else 0.0
-                h = _first_crossing(g, rate, curvature, 0.0, h, NEAR)
+    return h
+
+
+@njit(cache=True, _nrt=False)
+def _clip_step(problem, t, y, f0, mode, rates, h_last, h, probe):
+    """The step h [s], shortened to the next predicted clip of a continuous law (mode 1)."""
+    _clip_rates(problem, t, y, f0, h, probe, rates)
+    for c in range(problem[_DIAMETERS].shape[0]):
+        if (mode >> c) & 1:
+            g = rates[2, 2 * c] - rates[2, 2 * c + 1]
+            rate = rates[3, c]
+            curvature = (rate - rates[1, c]) / h_last if h_last > 0.0 else 0.0
+            h = _first_crossing(g, rate, curvature, 0.0, h, NEAR)
     return h
 
 
@@ -146,14 +166,11 @@ def _clip_rates(problem, t, y, f0, h, probe, rates):
 
 
 @njit(cache=True, _nrt=False)
-def remember_rates(problem, y, f0, rates):
+def remember_rates(rates):
     """Keep the rates of the step just accepted (from its start), for the next curvature.
 
-    The deficit rates are taken at (y, f0); the clip distances' rates are
-    those :func:`kink_step` computed for this step.
+    Those :func:`kink_step` computed at the step's start.
     """
     for c in range(rates.shape[1] // 2):
-        spring = _PRESSURES[problem[0], c]
-        if spring >= 0:
-            rates[0, c] = _deficit_rate(y, f0, spring)[1]
+        rates[0, c] = rates[4, c]
         rates[1, c] = rates[3, c]
