@@ -170,6 +170,8 @@ def _each_point(work: Callable[[int], SteadyState | None], points: Sequence[int]
         threads = min(numba.get_num_threads(), len(points))
         if threads > 1:
             compile_kernel()  # compiled (or loaded) once, before the threads share it
+            if numba.threading_layer() == "workqueue":
+                threads = 1  # not safe for kernels launched from several threads at once
     if threads <= 1:
         return {i: work(i) for i in points}
 
