@@ -17,6 +17,7 @@ from airsusp.cli.common import (
     parse_number,
 )
 from airsusp.cli.progress import prepare_engine
+from airsusp.control import get_controller
 from airsusp.engine.cases import AXLE_INPUTS, axle_tracks
 from airsusp.engine.timedomain import TIME_ENGINES
 from airsusp.errors import ParameterError
@@ -79,6 +80,7 @@ def simulate_command(
     rate = parse_number("sample-rate", sample_rate, "a finite rate > 0 [Hz]", minimum=0.0)
     if engine not in TIME_ENGINES:
         raise ParameterError("engine", engine, "one of " + ", ".join(TIME_ENGINES))
+    get_controller(controller)  # a bad name is an error before any first compile
     if out.suffix.lower() not in (".csv", ".nc"):
         raise ParameterError("out", str(out), "a file ending in .csv or .nc")
     check_output_file("out", out)
