@@ -69,7 +69,10 @@ def no_simulation(monkeypatch):
     for module, name in ((airsusp.engine.dispatch, "run_steady_states"),
                          (airsusp.studies.runner, "run_steady_states"),
                          (airsusp.engine.reference, "simulate_reference"),
-                         (airsusp.engine.warmup, "warm_up")):
+                         (airsusp.engine.warmup, "warm_up"),
+                         # bad input is an error before a first compile, too
+                         (airsusp.engine.warmup, "prepare"),
+                         (airsusp.studies.runner, "prepare")):
         monkeypatch.setattr(module, name, _tripwire)
     import importlib
 

@@ -26,6 +26,7 @@ from airsusp.models import MODELS, get_model
 from airsusp.results_folder import check_output_file
 from airsusp.roads import ROAD_SYNTAX, parse_road
 from airsusp.simulation import simulate
+from airsusp.sizes import check_samples
 
 
 def build_excitation(kind: str, frequency: float, amplitude: float):
@@ -80,7 +81,8 @@ def simulate_command(
     rate = parse_number("sample-rate", sample_rate, "a finite rate > 0 [Hz]", minimum=0.0)
     if engine not in TIME_ENGINES:
         raise ParameterError("engine", engine, "one of " + ", ".join(TIME_ENGINES))
-    get_controller(controller)  # a bad name is an error before any first compile
+    get_controller(controller)  # bad input is an error before any first compile
+    check_samples(duration_s, rate)
     if out.suffix.lower() not in (".csv", ".nc"):
         raise ParameterError("out", str(out), "a file ending in .csv or .nc")
     check_output_file("out", out)
