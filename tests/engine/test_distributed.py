@@ -196,6 +196,20 @@ def test_unreachable_scheduler_is_one_line_exit_2(address, capsys):
     assert not Path("/tmp/airsusp-never").exists()
 
 
+@pytest.mark.parametrize("address", ["abc", "", "-1", "tcp://host:"])
+def test_an_address_without_host_and_port_is_refused_before_connecting(address, monkeypatch):
+    # distributed.Client would look "abc" up as a host name: that can hang.
+    import distributed
+
+    def never(*args, **kwargs):
+        raise AssertionError("a Client was made")
+
+    monkeypatch.setattr(distributed, "Client", never)
+    with pytest.raises(ParameterError, match="scheduler"):
+        with cluster_client(scheduler=address):
+            pass
+
+
 def test_store_without_a_cluster_is_an_error(capsys, tmp_path, monkeypatch):
     monkeypatch.delenv("AIRSUSP_SCHEDULER", raising=False)
     code, _, err = run_cli(["sweep", "fig4_stiffness", "--store", str(tmp_path / "s.zarr"),

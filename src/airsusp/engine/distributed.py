@@ -177,6 +177,7 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
+        _check_scheduler_address(scheduler)
         try:
             # Not the default client: a failed connection must not leave dask's
             # global scheduler set to a client that does not exist.
@@ -205,6 +206,26 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
     finally:
         client.close()
         cluster.close()
+
+
+def _check_scheduler_address(scheduler: str) -> None:
+    """Refuse an address that names no host and port, before any connection.
+
+    ``distributed.Client`` resolves whatever it is given; a word such as
+    ``abc`` is looked up as a host name, which can take the resolver's whole
+    time-out (or hang) before the error. A TCP-like address must carry a port.
+    """
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(str(scheduler))
+        if scheme in ("tcp", "tls", "ws", "wss"):
+            parse_host_port(location)
+    except (ValueError, TypeError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ParameterError("scheduler", scheduler,
+                             f"a reachable dask scheduler address such as "
+                             f"tcp://host:8786 ({reason[:120]})") from None
 
 
 def _warm_plugin():
