@@ -22,3 +22,23 @@ def test_direct_law_at_25_hz_is_not_periodic_within_56_periods(paper):
     assert run.method[0] == batch_steady.NOT_PERIODIC_EARLY
     assert 40 <= periods <= 56
     assert run.spectral_radius[0] > 1.0  # the forced orbit found unstable
+
+
+def test_a_non_periodic_neighbour_hands_on_its_unstable_forced_orbit(paper):
+    # Three steps of the paper workload's direct-law line at 20-22 Hz, all not
+    # periodic: from the second on, the k = 1 shot starts from the
+    # neighbour's unstable orbit with its Jacobian (about 13 -> 8 periods of
+    # the shot). The runs themselves, their verdicts and H are the cold ones.
+    frequencies = [float(f) for f in np.geomspace(0.5, 30.0, 100)[89:92]]
+    cases = [Case(paper, Sine(f), "direct") for f in frequencies]
+    chained = solve_batch(cases)
+    alone = [solve_batch([case]) for case in cases]
+    for i in range(3):
+        assert chained.states[i].period_multiple is None
+        assert chained.method[i] == alone[i].method[0] == batch_steady.NOT_PERIODIC_EARLY
+        assert np.array_equal(chained.states[i].response, alone[i].states[0].response)
+        assert chained.spectral_radius[i] > 1.0
+    assert chained.evaluations[0] == alone[0].evaluations[0]
+    for i in (1, 2):
+        saved = alone[i].states[0].simulated_time - chained.states[i].simulated_time
+        assert saved * frequencies[i] >= 3  # input periods

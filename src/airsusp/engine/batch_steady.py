@@ -174,7 +174,11 @@ SEED_STATE = 8     # the orbit's state at a period boundary [SI]
 SEED_SCALE = SEED_STATE + MAX_STATES   # the oscillation scale of the Jacobian's coordinates
 SEED_MATRIX = SEED_SCALE + MAX_STATES  # the Jacobian, n x n, row by row
 SEED_BEFORE_STATE = SEED_MATRIX + MAX_STATES * MAX_STATES  # the state of the seed before
-SEED_SIZE = SEED_BEFORE_STATE + MAX_STATES
+#: 1: the run found no period-1 orbit, but an unstable forced (1T) one; its
+#: state, scale and Jacobian (the finite-difference one at the solution) are
+#: in the SEED_STATE, SEED_SCALE and SEED_MATRIX slots (SEED_VALID is 0).
+SEED_UNSTABLE = SEED_BEFORE_STATE + MAX_STATES
+SEED_SIZE = SEED_UNSTABLE + 1
 #: A Jacobian handed on (and updated by Broyden's formula) this many times is
 #: taken afresh by finite differences, for a switching law and for a fixed
 #: valve (whose orbit is always stable: there the Jacobian sets Newton's speed
@@ -1096,6 +1100,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     """
     n = y0.shape[0]
     seed_out[SEED_VALID] = 0.0
+    seed_out[SEED_UNSTABLE] = 0.0
     ONE = np.int64(1)  # not a literal: one specialisation of _orbit and _spectrum
     tolerance = settings[TOLERANCE]
     max_multiple = int(settings[MAX_MULTIPLE])
@@ -1200,6 +1205,11 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     next_extrapolation = 0
     shot_jac = np.empty((n, n))
     shot_noise = np.zeros(2)
+    # The unstable forced orbit, when this run finds one (handed on).
+    unstable = False
+    unstable_x = np.empty(n)
+    unstable_scale = np.empty(n)
+    unstable_jac = np.empty((n, n))
     lost = 0.0
     noise_floor = 0.0
     level = accept
@@ -1502,14 +1512,41 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                             settle_guess, scale, level, lost)
             if candidate > 0:
                 k = candidate
+                # The first k = 1 shot after a neighbour with an unstable forced
+                # orbit: from that orbit, with its Jacobian (the verdict is taken
+                # from a fresh one at the solution all the same).
+                seeded = (k == 1 and attempts[1] == 0 and seed_in[SEED_UNSTABLE] != 0.0
+                          and max(period, seed_in[SEED_PERIOD]) <= SEED_MAX_STEP * min(
+                              period, seed_in[SEED_PERIOD]))
                 attempts[k] += 1
                 next_try[k] = j + max(min_window, 2 * k)
-                outcome, rho, spent, status = _shoot(problem, switching, advance, k, period, y,
-                                                     signs,
-                                                     j * period, atol, h_max, h, scale,
-                                                     invariant_kind, g0, level, fd_step,
-                                                     counters, violation, max_steps, x_star,
-                                                     image, shot_jac, shot_noise, False, 0.97)
+                if seeded:
+                    for a in range(n):
+                        end_state[a] = seed_in[SEED_STATE + a]
+                        for b in range(n):
+                            shot_jac[a, b] = (seed_in[SEED_MATRIX + a * n + b]
+                                              * (seed_in[SEED_SCALE + a] / scale[a])
+                                              * (scale[b] / seed_in[SEED_SCALE + b]))
+                    outcome, rho, spent, status = _shoot(problem, switching, advance, ONE,
+                                                         period, end_state, signs, j * period,
+                                                         atol, h_max, h, scale, invariant_kind,
+                                                         g0, level, fd_step, counters,
+                                                         violation, max_steps, x_star, image,
+                                                         shot_jac, shot_noise, True, 0.97)
+                    if status != 0 or outcome == _SHOT_FAILED:
+                        # Nothing found from there: the run's own shot follows.
+                        for c in range(n + 1):
+                            violation[c] = 0.0
+                        simulated += spent
+                        lost += spent / period
+                        seeded = False
+                if not seeded:
+                    outcome, rho, spent, status = _shoot(problem, switching, advance, k,
+                                                         period, y, signs, j * period, atol,
+                                                         h_max, h, scale, invariant_kind, g0,
+                                                         level, fd_step, counters, violation,
+                                                         max_steps, x_star, image, shot_jac,
+                                                         shot_noise, False, 0.97)
                 noise_floor = max(noise_floor, shot_noise[0])
                 if outcome == _SHOT_FAILED or (outcome == _SHOT_UNSTABLE and k >= 2):
                     # An unstable forced (k = 1) orbit is a finding (it
@@ -1524,6 +1561,12 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                 if outcome == _SHOT_UNSTABLE and k == 1:
                     forced_unavailable = True
                     radius = rho
+                    unstable = True
+                    for a in range(n):
+                        unstable_x[a] = x_star[a]
+                        unstable_scale[a] = scale[a]
+                        for b in range(n):
+                            unstable_jac[a, b] = shot_jac[a, b]
                 if outcome == _SHOT_STABLE:
                     distance = _scaled_distance(y, x_star, scale)
                     window_k = max(min_window, 2 * k)
@@ -1578,3 +1621,11 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                    counters[_EVALUATIONS_COUNTER], simulated, total_switches / used, radius)
     if multiple == 1:
         _write_seed(seed_out, y, False, 0.0, scale, shot_jac, seed_in, uses_stiff, period)
+    elif unstable:
+        seed_out[SEED_UNSTABLE] = 1.0
+        seed_out[SEED_PERIOD] = period
+        for a in range(n):
+            seed_out[SEED_STATE + a] = unstable_x[a]
+            seed_out[SEED_SCALE + a] = unstable_scale[a]
+            for b in range(n):
+                seed_out[SEED_MATRIX + a * n + b] = unstable_jac[a, b]
