@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from airsusp.engine import Case, batch_steady
+from airsusp.engine import Case, SteadyOptions, batch_steady
 from airsusp.engine.batch import solve_batch
 from airsusp.excitation import Sine
 
@@ -42,3 +42,18 @@ def test_a_non_periodic_neighbour_hands_on_its_unstable_forced_orbit(paper):
     for i in (1, 2):
         saved = alone[i].states[0].simulated_time - chained.states[i].simulated_time
         assert saved * frequencies[i] >= 3  # input periods
+
+
+def test_a_stable_orbit_reached_from_the_unstable_seed_is_not_taken(paper):
+    # The direct law at 5 Hz (not periodic, an unstable forced orbit) and
+    # 6.2317 Hz, one chain (a step of 1.246): from the 5 Hz orbit Newton
+    # reaches a stable period-1 orbit at 6.23 Hz that the run from rest does
+    # not go to; the run's own shot decides, and the answer stays the 5T
+    # subharmonic of the run alone.
+    cases = [Case(paper, Sine(5.0), "direct"), Case(paper, Sine(6.2317), "direct")]
+    options = SteadyOptions(max_time=30.0)
+    chained = solve_batch(cases, options)
+    alone = solve_batch(cases[1:], options)
+    assert chained.states[0].period_multiple is None
+    assert chained.states[1].period_multiple == alone.states[0].period_multiple == 5
+    assert np.array_equal(chained.states[1].response, alone.states[0].response)

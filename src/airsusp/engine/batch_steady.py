@@ -1514,7 +1514,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                 k = candidate
                 # The first k = 1 shot after a neighbour with an unstable forced
                 # orbit: from that orbit, with its Jacobian (the verdict is taken
-                # from a fresh one at the solution all the same).
+                # from a fresh one at the solution all the same); kept only when
+                # it finds that orbit unstable here too.
                 seeded = (k == 1 and attempts[1] == 0 and seed_in[SEED_UNSTABLE] != 0.0
                           and max(period, seed_in[SEED_PERIOD]) <= SEED_MAX_STEP * min(
                               period, seed_in[SEED_PERIOD]))
@@ -1533,12 +1534,17 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                                          g0, level, fd_step, counters,
                                                          violation, max_steps, x_star, image,
                                                          shot_jac, shot_noise, True, 0.97)
-                    if status != 0 or outcome == _SHOT_FAILED:
-                        # Nothing found from there: the run's own shot follows.
+                    if status != 0 or outcome != _SHOT_UNSTABLE:
+                        # Only the neighbour's orbit found unstable here stands
+                        # for the run's own shot: a stable orbit reached from
+                        # there may be another one than the run's (the direct law
+                        # at 6.23 Hz after 5 Hz: a stable period-1 orbit beside
+                        # the 5T response). Anything else: the run's own shot,
+                        # as if this one had not been (its periods not counted
+                        # as lost).
                         for c in range(n + 1):
                             violation[c] = 0.0
                         simulated += spent
-                        lost += spent / period
                         seeded = False
                 if not seeded:
                     outcome, rho, spent, status = _shoot(problem, switching, advance, k,
