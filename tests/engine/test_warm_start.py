@@ -81,8 +81,11 @@ def test_warm_matches_cold(runs):
 
 
 def test_after_a_failed_neighbour_the_run_is_cold(runs):
-    """A neighbour that is not periodic, or of another period, seeds nothing:
-    the next run is the cold run to the last bit."""
+    """A neighbour that is not periodic, or of another period, seeds no warm
+    start: the next run is the cold run to the last bit (only its evaluations
+    differ, when a non-periodic neighbour's unstable forced orbit starts its
+    first k = 1 shot: fewer when that shot finds it unstable and stands for
+    the run's own, more when it is thrown away)."""
     cases, warm, cold = runs
     k = _k(cold)
     checked = 0
@@ -91,7 +94,7 @@ def test_after_a_failed_neighbour_the_run_is_cold(runs):
             if k[previous] != 1:
                 checked += 1
                 assert warm.method[i] == cold.method[i]
-                assert warm.evaluations[i] == cold.evaluations[i]
+                assert np.array_equal(warm.states[i].final_state, cold.states[i].final_state)
                 assert np.array_equal(warm.states[i].response, cold.states[i].response)
     assert checked >= 4  # the direct law's band: not periodic and the 5T subharmonic
     assert 0 in k and 5 in k
