@@ -42,7 +42,7 @@ def simulate(params: Parameters, excitation, duration: float, controller: str = 
         highest frequency.
     rtol : float, optional
         Relative tolerance of the integrator [-] (absolute tolerances are
-        rtol times each state's scale); default 1e-8 on the batch engine,
+        rtol times each state's scale); default 2e-8 on the batch engine,
         1e-9 on the reference engine.
     method : str
         scipy solve_ivp method (reference engine).

@@ -7,6 +7,11 @@ knowledge (the engines dispatching on the model codes by name: commit
 histories, after the time-domain engine's last change). Any change of a
 single bit in a steady state (H, period multiple,
 final state, evaluation count) or a time history fails this test.
+
+The time histories of that matrix are run as they were recorded: rtol 1e-8,
+steps not ending at the flow's kinks. The engine's default since then (rtol
+2e-8, steps to the kinks: docs/performance.md "Time histories") has
+fingerprints of its own, recorded when it became the default (``DEFAULT``).
 """
 
 import hashlib
@@ -72,8 +77,8 @@ def fingerprints(paper) -> dict[str, str]:
             np.array([state.simulated_time, state.switches_per_period,
                       run.spectral_radius[k]]))
     cases = _time_cases(paper)
-    for label, (_, result) in zip(cases, simulate_many(list(cases.values()),
-                                                                        0.6), strict=True):
+    for label, (_, result) in zip(cases, simulate_many(list(cases.values()), 0.6, rtol=1e-8,
+                                                       step_to_kinks=False), strict=True):
         out["time " + label] = _digest(result.time, *result.states.values(),
                                        result.input_displacement, result.input_velocity,
                                        result.valve_diameter, result.switch_times,
@@ -131,6 +136,24 @@ REFERENCE = {
 }
 
 
+def default_fingerprints(paper) -> dict[str, str]:
+    """The time histories of the matrix with the engine's defaults, by label."""
+    cases = _time_cases(paper)
+    return {"default time " + label: _digest(result.time, *result.states.values(),
+                                             result.valve_diameter, result.switch_times)
+            for label, (_, result) in zip(cases, simulate_many(list(cases.values()), 0.6),
+                                          strict=True)}
+
+
+DEFAULT = {
+    'default time q2 road fixed': '026ff88a064cc640',
+    'default time q2 road direct lag': '45d42013b01c7c78',
+    'default time q2 road groundhook': 'f385525476c2af3e',
+    'default time q1 sine direct': 'f074165a7785b1b3',
+    'default time q1 multisine add': 'cc579a0f4a78d6a6',
+}
+
+
 @pytest.fixture(scope="module")
 def current(paper):
     return fingerprints(paper)
@@ -143,3 +166,17 @@ def test_results_bit_identical_to_before_the_declaration(current, label):
 
 def test_the_matrix_is_complete(current):
     assert set(current) == set(REFERENCE)
+
+
+@pytest.mark.parametrize("label", sorted(DEFAULT))
+def test_default_time_histories_bit_identical(paper, label, default_current):
+    assert default_current[label] == DEFAULT[label]
+
+
+@pytest.fixture(scope="module")
+def default_current(paper):
+    return default_fingerprints(paper)
+
+
+def test_the_default_matrix_is_complete(default_current):
+    assert set(default_current) == set(DEFAULT)

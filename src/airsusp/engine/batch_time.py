@@ -47,12 +47,15 @@ __all__ = ["DEFAULT_RTOL", "DEFAULT_STEP_TO_KINKS", "channel_extras", "compile_k
 #: Default relative tolerance of the compiled time-domain engine [-]
 #: (absolute tolerances are it times each state's scale,
 #: :func:`~airsusp.engine.reference.state_scales`); its accuracy against the
-#: reference engine is in docs/performance.md.
-DEFAULT_RTOL = 1e-8
+#: reference engine is in docs/performance.md ("Time histories"): with the
+#: steps ending at the flow's kinks, 2e-8 keeps every road case of the
+#: agreement matrix within 6e-5 of the body displacement's r.m.s., as 1e-8
+#: did without them, for 13-15 % fewer evaluations.
+DEFAULT_RTOL = 2e-8
 #: Whether the steps end at the flow's predicted kinks unless asked
-#: otherwise (:mod:`airsusp.engine.kinks`; with it, rtol 2e-8 keeps every
-#: road case of the agreement matrix within 6e-5 of the r.m.s.).
-DEFAULT_STEP_TO_KINKS = False
+#: otherwise (:mod:`airsusp.engine.kinks`): a Dormand-Prince step with a
+#: kink of the orifice law inside loses its order.
+DEFAULT_STEP_TO_KINKS = True
 _MAX_STATES = MAX_STATES
 
 
@@ -262,14 +265,22 @@ def _launch(pool: ThreadPoolExecutor | None, cases: list[Case], starts: list, du
                np.zeros(count, np.int64))                     # evaluations
     arguments = (*(getattr(block, f.name) for f in fields(_Block)), rtol, kinks,
                  int(5_000_000 + 200_000 * duration), sample_times, *outputs)
-    threads = numba.get_num_threads()
+    # No more threads than runs: an idle worker of a one-run block costs
+    # CPU (10-15 ms of a 60 s road run) and gives nothing; a run is one
+    # thread's work, so the count does not change the results.
+    threads = min(numba.get_num_threads(), count)
 
     def run() -> None:
-        # numba's thread count and chunk size are per calling thread; chunks
-        # of one run balance runs of unequal cost over the threads.
+        # numba's thread count and chunk size are per calling thread (restored:
+        # a one-block call runs here, in the caller's thread); chunks of one
+        # run balance runs of unequal cost over the threads.
+        previous = numba.get_num_threads()
         numba.set_num_threads(threads)
-        with numba.parallel_chunksize(1):
-            _compiled()(*arguments)
+        try:
+            with numba.parallel_chunksize(1):
+                _compiled()(*arguments)
+        finally:
+            numba.set_num_threads(previous)
 
     if pool is None:
         # The only block: nothing to overlap with, so no kernel thread to
