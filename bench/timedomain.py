@@ -62,6 +62,7 @@ import numpy as np
 
 from airsusp.analysis.comfort import DEFAULT_VALVES, comfort_metrics, switching_law_groups
 from airsusp.cli import main as cli_main
+from airsusp.engine.batch_time import DEFAULT_STEP_TO_KINKS
 from airsusp.engine.cases import Case
 from airsusp.engine.timedomain import simulate_many
 from airsusp.params import load_preset
@@ -101,7 +102,7 @@ def _timed(function, *args, **kwargs) -> tuple[float, float]:
     return time.perf_counter() - start, time.process_time() - start_cpu
 
 
-def _simulate_workload(params, skip_reference: bool, kinks: bool = False,
+def _simulate_workload(params, skip_reference: bool, kinks: bool = DEFAULT_STEP_TO_KINKS,
                        rtol: float | None = None) -> dict:
     with tempfile.TemporaryDirectory() as folder:
         out = str(Path(folder) / "road.nc")
@@ -110,7 +111,7 @@ def _simulate_workload(params, skip_reference: bool, kinks: bool = False,
         first = _cli(argv)
         end_to_end = min(_cli(argv) for _ in range(3))
     road = parse_road("iso8608:C", SPEED, DURATION)
-    if kinks or rtol is not None:
+    if kinks != DEFAULT_STEP_TO_KINKS or rtol is not None:
         # airsusp.simulate has no such option: the same run through simulate_many.
         case = Case(params, road, "fixed", "quarter2")
 
@@ -121,7 +122,7 @@ def _simulate_workload(params, skip_reference: bool, kinks: bool = False,
         def run_alone() -> None:
             simulate(params, road, DURATION, model="quarter2")
     run_alone()
-    timings = [_timed(run_alone) for _ in range(5)]
+    timings = [_timed(run_alone) for _ in range(9)]
     figures = {"first_call_s": first, "end_to_end_s": end_to_end,
                "run_s": min(w for w, _ in timings), "run_cpu_s": min(c for _, c in timings)}
     if not skip_reference:
@@ -271,10 +272,14 @@ def main() -> None:
                         help="Simulated time of each --agreement run [s].")
     parser.add_argument("--rtol", type=float, default=None,
                         help="rtol of the simulate workload's run alone (default: the engine's).")
-    parser.add_argument("--step-to-kinks", action="store_true",
-                        help="End the compiled engine's steps at the flow's kinks "
-                             "(airsusp.engine.kinks; the CLI command keeps the default).")
+    parser.add_argument("--step-to-kinks", action=argparse.BooleanOptionalAction,
+                        default=None,
+                        help="End (or, with --no-step-to-kinks, do not end) the compiled "
+                             "engine's steps at the flow's kinks (airsusp.engine.kinks); "
+                             "default: the engine's (the CLI command keeps the default).")
     args = parser.parse_args()
+    if args.step_to_kinks is None:
+        args.step_to_kinks = DEFAULT_STEP_TO_KINKS
     params = load_preset()
     figures: dict = {"load_average": os.getloadavg()[0], "threads": numba.get_num_threads(),
                      "step_to_kinks": args.step_to_kinks, "rtol": args.rtol}
