@@ -322,7 +322,10 @@ class CaseSystem:
             runs = simulate_many([case] * rows.size, periods * period, m / period,
                                  engine=self.engine, rtol=self.rtol,
                                  initial_states=[states[i] for i in rows],
-                                 block_size=rows.size)
+                                 block_size=rows.size,
+                                 # the maps' accuracy (Liouville to 1e-8, the
+                                 # monodromy checks) was validated on these steps
+                                 step_to_kinks=False)
             with _threads_at_most(rows.size):
                 results = list(zip(runs, rows, strict=True))
             for (_, result), i in results:

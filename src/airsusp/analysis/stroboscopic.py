@@ -364,8 +364,10 @@ def _simulate(cases: list[Case], starts: list[np.ndarray], periods: int, rtol: f
     rate = 2.0 * cases[0].excitation.frequency * (1.0 + 1e-12)
     duration = periods * period
     out = []
+    # The explicit steps at the analysis's own rtol, as the response types
+    # of docs/atlas.md were computed and checked.
     for (index, result) in simulate_many(cases, duration, rate, rtol=rtol,
-                                         initial_states=starts):
+                                         initial_states=starts, step_to_kinks=False):
         if isinstance(result, PhysicalRangeError):
             out.append((None, None, result))
             continue
