@@ -64,9 +64,11 @@ def test_switching_laws_use_the_unsprung_velocity(paper, law):
     s = np.array([switching_function(code, zs, zu, 0.0, 0.5) for zs, zu in
                   zip(run["body_velocity"], run["wheel_velocity"], strict=True)])
     # Between switches the commanded opening follows the sign of s evaluated with
-    # the wheel (not the road) velocity; samples within 2 ms of a switch, and
-    # the start at rest (s = 0), are skipped.
-    near = np.abs(s) < 1e-12
+    # the wheel (not the road) velocity; samples within 2 ms of a switch, the
+    # start at rest (s = 0) and grazing samples (|s| below 1e-4 of its peak: a
+    # pair of zeros that close can fall inside one step, unlocated, in either
+    # engine: docs/performance.md "Time histories") are skipped.
+    near = np.abs(s) < 1e-4 * np.abs(s).max()
     for ts in run.switch_times:
         near |= np.abs(run.time - ts) < 2e-3
     on_when_positive = law != "inverted"
