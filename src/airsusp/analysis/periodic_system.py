@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -326,8 +324,8 @@ class CaseSystem:
                                  # the maps' accuracy (Liouville to 1e-8, the
                                  # monodromy checks) was validated on these steps
                                  step_to_kinks=False)
-            with _threads_at_most(rows.size):
-                results = list(zip(runs, rows, strict=True))
+            # (the engine runs a block on no more threads than it has runs)
+            results = list(zip(runs, rows, strict=True))
             for (_, result), i in results:
                 if isinstance(result, PhysicalRangeError):
                     failed[i] = True
@@ -372,24 +370,6 @@ class CaseSystem:
                 self._levels[value] = _invariants(case, self.equilibrium(value))
             out.append(_invariants(case, x) - self._levels[value])
         return np.array(out)
-
-
-@contextmanager
-def _threads_at_most(count: int) -> Iterator[None]:
-    """The compiled kernels of this thread on at most ``count`` threads meanwhile.
-
-    A run of fewer rows than threads leaves threads idle that still spin
-    (a 1-row period costs about three times the CPU on 2 threads as on 1);
-    each row's run is the same on any number of threads.
-    """
-    import numba
-
-    before = numba.get_num_threads()
-    numba.set_num_threads(max(1, min(before, int(count))))
-    try:
-        yield
-    finally:
-        numba.set_num_threads(before)
 
 
 def _invariants(case: Case, x: np.ndarray) -> np.ndarray:
