@@ -1027,6 +1027,35 @@ def _onto_invariants(problem, kind, x, scale, g0):
                 x[c] += rhs[r] * rows[r, c] * scale[c]
 
 
+@njit(cache=True, no_cpython_wrapper=True)
+def _accept_extrapolated(problem, switching, advance, x_star, signs, t_start, period, spp, atol,
+                         h_max, h, scale, level, rate, window, counters, violation, max_steps,
+                         end_state, lines, response, forcing, result_ints, result_floats,
+                         final_state, method, simulated, seed_out, jac, seed_in, stiff):
+    """Accept an extrapolated fixed point and record the run, or not; returns (got, status).
+
+    One period is integrated from ``x_star`` (sampled into ``window``); it is
+    accepted when it closes on itself within ``level * (1 - rate)``: with
+    ``rate`` the run's own contraction per period, x* is then within the
+    level of the fixed point. Accepted (``got`` 1), the run's spectrum,
+    result (``method``, ``simulated`` [s] including that period) and its
+    seed (no Jacobian) are written; a warm and a cold run accept alike, in
+    their own scale, tolerances and method.
+    """
+    one = np.int64(1)  # not a literal: the callers' specialisation of _orbit and _spectrum
+    got, switches, status = _orbit(problem, switching, advance, x_star, signs, one, t_start,
+                                   period, spp, atol, h_max, h, scale, level,
+                                   level * (1.0 - rate), window, counters, violation,
+                                   max_steps, end_state)
+    if status != 0 or got == 0:
+        return got, status
+    _spectrum(problem, window, one, t_start, period, spp, lines, response, forcing)
+    _record_result(result_ints, result_floats, final_state, end_state, one, np.int64(method),
+                   counters[_EVALUATIONS_COUNTER], simulated, float(switches), 0.0)
+    _write_seed(seed_out, x_star, False, 0.0, scale, jac, seed_in, stiff, period)
+    return got, 0
+
+
 _F1 = types.float64[::1]
 #: Signature of :func:`steady_state_case` (it is called through a pointer).
 STEADY_STATE_SIGNATURE = types.void(
@@ -1297,21 +1326,16 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             residual, last_step, rate = _extrapolate(warm_boundaries, jw, min(full, jw - 1),
                                                      wscale, x_star)
             if residual <= accept and last_step <= EXTRAPOLATE_STEP and rate < 1.0:
-                got, switches, status = _orbit(problem, switching, wadvance, x_star, wsigns,
-                                               ONE, jw * period, period, spp, watol, h_max, wh,
-                                               wscale, accept, accept * (1.0 - rate), window,
-                                               counters, violation, max_steps, end_state)
                 simulated += period
+                got, status = _accept_extrapolated(
+                    problem, switching, wadvance, x_star, wsigns, jw * period, period, spp,
+                    watol, h_max, wh, wscale, accept, rate, window, counters, violation,
+                    max_steps, end_state, lines, response, forcing, result_ints, result_floats,
+                    final_state, WARM_EXTRAPOLATED, simulated, seed_out, shot_jac, seed_in,
+                    wstiff)
                 if status != 0:
                     break
                 if got > 0:
-                    _spectrum(problem, window, ONE, jw * period, period, spp, lines, response,
-                              forcing)
-                    _record_result(result_ints, result_floats, final_state, end_state, ONE,
-                                   np.int64(WARM_EXTRAPOLATED), counters[_EVALUATIONS_COUNTER],
-                                   simulated, float(switches), 0.0)
-                    _write_seed(seed_out, x_star, False, 0.0, wscale, shot_jac, seed_in, wstiff,
-                                period)
                     return
     if warm and warm_shot:
         # Newton from the seed's state, in the seed's scale (its orbit's: the
@@ -1483,25 +1507,18 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             residual, last_step, rate = _extrapolate(boundaries, j, extrapolate_modes, scale,
                                                      x_star)
             if residual <= level and last_step <= EXTRAPOLATE_STEP and rate < 1.0:
-                # x* is within |F(x*) - x*| / (1 - rate) of the fixed point,
-                # rate the run's own contraction: accept within the level.
-                got, switches, status = _orbit(problem, switching, advance, x_star, signs, ONE,
-                                               j * period, period, spp, atol, h_max, h, scale,
-                                               level, level * (1.0 - rate), window, counters,
-                                               violation, max_steps, end_state)
                 simulated += period
+                got, status = _accept_extrapolated(
+                    problem, switching, advance, x_star, signs, j * period, period, spp, atol,
+                    h_max, h, scale, level, rate, window, counters, violation, max_steps,
+                    end_state, lines, response, forcing, result_ints, result_floats,
+                    final_state, EXTRAPOLATED, simulated, seed_out, shot_jac, seed_in,
+                    uses_stiff)
                 if status != 0:
                     result_ints[STATUS] = status
                     result_floats[SIMULATED_TIME] = simulated
                     return
                 if got > 0:
-                    _spectrum(problem, window, ONE, j * period, period, spp, lines, response,
-                              forcing)
-                    _record_result(result_ints, result_floats, final_state, end_state, ONE,
-                                   np.int64(EXTRAPOLATED), counters[_EVALUATIONS_COUNTER],
-                                   simulated, float(switches), 0.0)
-                    _write_seed(seed_out, x_star, False, 0.0, scale, shot_jac, seed_in,
-                                uses_stiff, period)
                     return
                 next_extrapolation = j + 2
         # 2. Shooting, where it is cheaper than settling.
