@@ -501,10 +501,22 @@ def _jacobian(problem, switching, advance, x, fx, signs, t0, span, atol, h_max, 
     return 0
 
 
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _note_sampled(times, start, end, switches, sampled, noise_out):
+    """Keep the start and end of a sampled Newton map (:func:`_shoot`); none unsampled."""
+    if times.shape[0] == 0:
+        return
+    for c in range(start.shape[0]):
+        sampled[0, c] = start[c]
+        sampled[1, c] = end[c]
+    noise_out[2] = 1.0
+    noise_out[3] = float(switches)
+
+
 @njit(cache=True, no_cpython_wrapper=True)
 def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h0, scale,
            invariant_kind, g0, accept, fd_step, counters, violation, max_steps, x_star,
-           image, jac_out, noise_out, given, refresh):
+           image, jac_out, noise_out, given, refresh, times, samples, sampled):
     """Newton-Broyden on the k-period map from x0.
 
     Returns (outcome, spectral radius, simulated time [s], status).
@@ -519,9 +531,19 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
     differences at all. A spectral radius above ``refresh`` (0.97 from a
     fresh Jacobian; lower for a handed-on one, which may be stale) is
     taken again from a fresh Jacobian at the solution.
+
+    With sample ``times`` (over one map from t0; none: an empty array), every
+    Newton map (not the finite-difference ones) is sampled into ``samples``,
+    and the last one's start and end go to ``sampled[0]`` and ``sampled[1]``
+    (``noise_out[2]`` set to 1, ``noise_out[3]`` its valve switches): at
+    convergence it starts within one Newton step (``accept``) of the
+    solution, so a warm run records its orbit from there instead of
+    integrating one more period from the solution.
     """
     n = x0.shape[0]
     span = k * period
+    noise_out[2] = 0.0
+    noise_out[3] = 0.0
     K = np.empty((7, n))
     work = np.empty((4, n))
     signs_out = np.empty(signs.shape[0])
@@ -530,14 +552,15 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
     fx = np.empty(n)
     jac = np.empty((n, n))
     simulated = 0.0
+    switches = counters[SWITCHES]
     status = _period_map(problem, switching, advance, x0, signs, t0, span, atol, h_max, h0, image,
-                         signs_out, K, work, counters, violation, max_steps, no_times,
-                         no_samples)
+                         signs_out, K, work, counters, violation, max_steps, times, samples)
     simulated += span
     if status != 0:
         return _SHOT_FAILED, np.inf, simulated, status
     if _signs_differ(signs_out, signs):
         return _SHOT_FAILED, np.inf, simulated, 0
+    _note_sampled(times, x0, image, counters[SWITCHES] - switches, sampled, noise_out)
     noise_out[0] = 0.0
     noise_out[1] = 0.0
     if given:
@@ -589,9 +612,10 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
         if step <= accept:
             converged = True
             break
+        switches = counters[SWITCHES]
         status = _period_map(problem, switching, advance, x_star, signs, t0, span, atol, h_max, h0,
-                             fx, signs_out, K, work, counters, violation, max_steps,
-                             no_times, no_samples)
+                             fx, signs_out, K, work, counters, violation, max_steps, times,
+                             samples)
         simulated += span
         if status != 0:
             # A Newton iterate outside the physical range is not the run's
@@ -599,6 +623,7 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
             return _SHOT_FAILED, np.inf, simulated, 0
         if _signs_differ(signs_out, signs):
             return _SHOT_FAILED, np.inf, simulated, 0
+        _note_sampled(times, x_star, fx, counters[SWITCHES] - switches, sampled, noise_out)
         for a in range(n):
             new_residual[a] = (fx[a] - x_star[a]) / scale[a]
         size = _max_abs(new_residual)
@@ -655,10 +680,13 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
         # Near or beyond the stability limit: a fresh Jacobian at the
         # solution (the Broyden one was taken at the start, possibly far
         # from it, and only updated along the steps).
+        switches = counters[SWITCHES]
         status = _period_map(problem, switching, advance, x_star, signs, t0, span, atol, h_max, h0,
-                             fx, signs_out, K, work, counters, violation, max_steps,
-                             no_times, no_samples)
+                             fx, signs_out, K, work, counters, violation, max_steps, times,
+                             samples)
         simulated += span
+        if status == 0 and not _signs_differ(signs_out, signs):
+            _note_sampled(times, x_star, fx, counters[SWITCHES] - switches, sampled, noise_out)
         if status == 0:
             status = _jacobian(problem, switching, advance, x_star, fx, signs, t0, span, atol,
                                h_max, h0, scale, fd_step, jac, K, work, counters, violation,
@@ -1233,7 +1261,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     pending_h = 0.0
     next_extrapolation = 0
     shot_jac = np.empty((n, n))
-    shot_noise = np.zeros(2)
+    shot_noise = np.zeros(4)
+    sampled = np.empty((2, n))
     # The unstable forced orbit, when this run finds one (handed on).
     unstable = False
     unstable_x = np.empty(n)
@@ -1355,11 +1384,14 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             refresh = 0.97
             if given and switching:
                 refresh -= SEED_DRIFT * (seed_in[SEED_AGE] + 1.0)
+            for m in range(spp):
+                times[m] = m * step_time
             outcome, rho, spent, status = _shoot(problem, switching, wadvance, ONE, period, wy,
                                                  wsigns, 0.0, watol, h_max, wh, wscale,
                                                  invariant_kind, g0, accept, fd_step, counters,
                                                  violation, max_steps, x_star, image, shot_jac,
-                                                 shot_noise, given, refresh)
+                                                 shot_noise, given, refresh, times,
+                                                 window[:spp], sampled)
             simulated += spent
             wlevel = max(accept, 3.0 * shot_noise[0])
             if status == 0 and outcome == _SHOT_STABLE:
@@ -1377,13 +1409,28 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                           max(min_window, 2), wlevel)
                 if (mismatch <= 0.2 * wdistance + 10.0 * wlevel
                         and 2.0 * (min_periods + needed) * period <= max_time):
-                    got, switches, status = _orbit(problem, switching, wadvance, x_star, wsigns,
-                                                   ONE, 2.0 * period, period, spp, watol, h_max,
-                                                   wh, wscale, wlevel, 10.0 * wlevel, window,
-                                                   counters, violation, max_steps, end_state)
-                    simulated += period
+                    # The orbit: the last Newton map's samples when that map
+                    # closes on itself as _orbit would require (it starts
+                    # within one Newton step, below the level, of x*); else
+                    # one period integrated from x*.
+                    if (shot_noise[2] != 0.0
+                            and _scaled_distance(sampled[1], sampled[0], wscale)
+                            <= 10.0 * wlevel):
+                        got = 1
+                        switches = int(shot_noise[3])
+                        orbit_start = 0.0
+                        for c in range(n):
+                            end_state[c] = sampled[1, c]
+                    else:
+                        got, switches, status = _orbit(problem, switching, wadvance, x_star,
+                                                       wsigns, ONE, 2.0 * period, period, spp,
+                                                       watol, h_max, wh, wscale, wlevel,
+                                                       10.0 * wlevel, window, counters,
+                                                       violation, max_steps, end_state)
+                        simulated += period
+                        orbit_start = 2.0 * period
                     if status == 0 and got == 1:
-                        _spectrum(problem, window, ONE, 2.0 * period, period, spp, lines,
+                        _spectrum(problem, window, ONE, orbit_start, period, spp, lines,
                                   response, forcing)
                         _record_result(result_ints, result_floats, final_state, end_state,
                                        ONE, np.int64(WARM_SHOT),
@@ -1550,7 +1597,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                                          atol, h_max, h, scale, invariant_kind,
                                                          g0, level, fd_step, counters,
                                                          violation, max_steps, x_star, image,
-                                                         shot_jac, shot_noise, True, 0.97)
+                                                         shot_jac, shot_noise, True, 0.97,
+                                                         no_times, no_samples, sampled)
                     if status != 0 or outcome != _SHOT_UNSTABLE:
                         # Only the neighbour's orbit found unstable here stands
                         # for the run's own shot: a stable orbit reached from
@@ -1569,7 +1617,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                                          h_max, h, scale, invariant_kind, g0,
                                                          level, fd_step, counters, violation,
                                                          max_steps, x_star, image, shot_jac,
-                                                         shot_noise, False, 0.97)
+                                                         shot_noise, False, 0.97, no_times,
+                                                         no_samples, sampled)
                 noise_floor = max(noise_floor, shot_noise[0])
                 if outcome == _SHOT_FAILED or (outcome == _SHOT_UNSTABLE and k >= 2):
                     # An unstable forced (k = 1) orbit is a finding (it
