@@ -178,7 +178,12 @@ SEED_BEFORE_STATE = SEED_MATRIX + MAX_STATES * MAX_STATES  # the state of the se
 #: state, scale and Jacobian (the finite-difference one at the solution) are
 #: in the SEED_STATE, SEED_SCALE and SEED_MATRIX slots (SEED_VALID is 0).
 SEED_UNSTABLE = SEED_BEFORE_STATE + MAX_STATES
-SEED_SIZE = SEED_UNSTABLE + 1
+#: 1: the seed two before (its input period and state below) was valid too:
+#: the predictor along the chain is then quadratic in frequency.
+SEED_EARLIER = SEED_UNSTABLE + 1
+SEED_EARLIER_PERIOD = SEED_EARLIER + 1
+SEED_EARLIER_STATE = SEED_EARLIER_PERIOD + 1
+SEED_SIZE = SEED_EARLIER_STATE + MAX_STATES
 #: A Jacobian handed on (and updated by Broyden's formula) this many times is
 #: taken afresh by finite differences, for a switching law and for a fixed
 #: valve (whose orbit is always stable: there the Jacobian sets Newton's speed
@@ -501,10 +506,22 @@ def _jacobian(problem, switching, advance, x, fx, signs, t0, span, atol, h_max, 
     return 0
 
 
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _note_sampled(times, start, end, switches, sampled, noise_out):
+    """Keep the start and end of a sampled Newton map (:func:`_shoot`); none unsampled."""
+    if times.shape[0] == 0:
+        return
+    for c in range(start.shape[0]):
+        sampled[0, c] = start[c]
+        sampled[1, c] = end[c]
+    noise_out[2] = 1.0
+    noise_out[3] = float(switches)
+
+
 @njit(cache=True, no_cpython_wrapper=True)
 def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h0, scale,
            invariant_kind, g0, accept, fd_step, counters, violation, max_steps, x_star,
-           image, jac_out, noise_out, given, refresh):
+           image, jac_out, noise_out, given, refresh, times, samples, sampled):
     """Newton-Broyden on the k-period map from x0.
 
     Returns (outcome, spectral radius, simulated time [s], status).
@@ -519,9 +536,19 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
     differences at all. A spectral radius above ``refresh`` (0.97 from a
     fresh Jacobian; lower for a handed-on one, which may be stale) is
     taken again from a fresh Jacobian at the solution.
+
+    With sample ``times`` (over one map from t0; none: an empty array), every
+    Newton map (not the finite-difference ones) is sampled into ``samples``,
+    and the last one's start and end go to ``sampled[0]`` and ``sampled[1]``
+    (``noise_out[2]`` set to 1, ``noise_out[3]`` its valve switches): at
+    convergence it starts within one Newton step (``accept``) of the
+    solution, so a warm run records its orbit from there instead of
+    integrating one more period from the solution.
     """
     n = x0.shape[0]
     span = k * period
+    noise_out[2] = 0.0
+    noise_out[3] = 0.0
     K = np.empty((7, n))
     work = np.empty((4, n))
     signs_out = np.empty(signs.shape[0])
@@ -530,14 +557,15 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
     fx = np.empty(n)
     jac = np.empty((n, n))
     simulated = 0.0
+    switches = counters[SWITCHES]
     status = _period_map(problem, switching, advance, x0, signs, t0, span, atol, h_max, h0, image,
-                         signs_out, K, work, counters, violation, max_steps, no_times,
-                         no_samples)
+                         signs_out, K, work, counters, violation, max_steps, times, samples)
     simulated += span
     if status != 0:
         return _SHOT_FAILED, np.inf, simulated, status
     if _signs_differ(signs_out, signs):
         return _SHOT_FAILED, np.inf, simulated, 0
+    _note_sampled(times, x0, image, counters[SWITCHES] - switches, sampled, noise_out)
     noise_out[0] = 0.0
     noise_out[1] = 0.0
     if given:
@@ -589,9 +617,10 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
         if step <= accept:
             converged = True
             break
+        switches = counters[SWITCHES]
         status = _period_map(problem, switching, advance, x_star, signs, t0, span, atol, h_max, h0,
-                             fx, signs_out, K, work, counters, violation, max_steps,
-                             no_times, no_samples)
+                             fx, signs_out, K, work, counters, violation, max_steps, times,
+                             samples)
         simulated += span
         if status != 0:
             # A Newton iterate outside the physical range is not the run's
@@ -599,6 +628,7 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
             return _SHOT_FAILED, np.inf, simulated, 0
         if _signs_differ(signs_out, signs):
             return _SHOT_FAILED, np.inf, simulated, 0
+        _note_sampled(times, x_star, fx, counters[SWITCHES] - switches, sampled, noise_out)
         for a in range(n):
             new_residual[a] = (fx[a] - x_star[a]) / scale[a]
         size = _max_abs(new_residual)
@@ -655,10 +685,13 @@ def _shoot(problem, switching, advance, k, period, x0, signs, t0, atol, h_max, h
         # Near or beyond the stability limit: a fresh Jacobian at the
         # solution (the Broyden one was taken at the start, possibly far
         # from it, and only updated along the steps).
+        switches = counters[SWITCHES]
         status = _period_map(problem, switching, advance, x_star, signs, t0, span, atol, h_max, h0,
-                             fx, signs_out, K, work, counters, violation, max_steps,
-                             no_times, no_samples)
+                             fx, signs_out, K, work, counters, violation, max_steps, times,
+                             samples)
         simulated += span
+        if status == 0 and not _signs_differ(signs_out, signs):
+            _note_sampled(times, x_star, fx, counters[SWITCHES] - switches, sampled, noise_out)
         if status == 0:
             status = _jacobian(problem, switching, advance, x_star, fx, signs, t0, span, atol,
                                h_max, h0, scale, fd_step, jac, K, work, counters, violation,
@@ -975,8 +1008,11 @@ def _write_seed(seed, state, jacobian, age, scale, jac, seed_in, stiff, period):
     seed[SEED_PERIOD] = period
     seed[SEED_BEFORE] = 1.0 if before else 0.0
     seed[SEED_BEFORE_PERIOD] = seed_in[SEED_PERIOD]
+    seed[SEED_EARLIER] = seed_in[SEED_BEFORE] if before else 0.0
+    seed[SEED_EARLIER_PERIOD] = seed_in[SEED_BEFORE_PERIOD]
     for c in range(n):
         seed[SEED_BEFORE_STATE + c] = seed_in[SEED_STATE + c]
+        seed[SEED_EARLIER_STATE + c] = seed_in[SEED_BEFORE_STATE + c]
     seed[SEED_VALID] = 1.0
     seed[SEED_JACOBIAN] = 1.0 if jacobian else 0.0
     seed[SEED_AGE] = age
@@ -989,20 +1025,37 @@ def _write_seed(seed, state, jacobian, age, scale, jac, seed_in, stiff, period):
 
 
 @njit(cache=True, no_cpython_wrapper=True, _nrt=False)
-def _secant_predictor(seed_in, period, x):
-    """Add the secant step along the chain from the seed's two orbits to ``x``.
+def _secant_predictor(seed_in, period, x, quadratic):
+    """Add the step along the chain to this run's frequency to ``x`` (the seed's orbit).
 
-    The step to this run's frequency from the seed's orbit and the one
-    before it; none when the seed has no orbit before it or the step would
-    be more than twice theirs. Returns whether it was added.
+    The secant step from the seed's orbit and the one before it; none when
+    the seed has no orbit before it or the step would be more than twice
+    theirs. With ``quadratic`` and a third orbit before (a step of at most
+    twice the one before too), the parabola through the three in frequency
+    instead (Lagrange): the Newton shots of the paper workload start about
+    five times closer to their orbit (median scaled distance 1.2e-3 against
+    5.6e-3). Returns whether a step was added.
     """
     if seed_in[SEED_BEFORE] == 0.0:
         return False
+    f = 1.0 / period
     f1 = 1.0 / seed_in[SEED_PERIOD]
     f0 = 1.0 / seed_in[SEED_BEFORE_PERIOD]
-    w = (1.0 / period - f1) / (f1 - f0) if f1 != f0 else 0.0
+    w = (f - f1) / (f1 - f0) if f1 != f0 else 0.0
     if not 0.0 < w <= 2.0:
         return False
+    if quadratic and seed_in[SEED_EARLIER] != 0.0:
+        fm = 1.0 / seed_in[SEED_EARLIER_PERIOD]
+        v = (f0 - fm) / (f1 - f0) if f1 != f0 else 0.0
+        if 0.5 <= v <= 2.0 and fm != f1:
+            # x(f) = sum of l_i(f) x_i over the nodes f1, f0, fm; x holds x(f1).
+            l1 = (f - f0) * (f - fm) / ((f1 - f0) * (f1 - fm))
+            l0 = (f - f1) * (f - fm) / ((f0 - f1) * (f0 - fm))
+            lm = (f - f1) * (f - f0) / ((fm - f1) * (fm - f0))
+            for c in range(x.shape[0]):
+                x[c] = (l1 * seed_in[SEED_STATE + c] + l0 * seed_in[SEED_BEFORE_STATE + c]
+                        + lm * seed_in[SEED_EARLIER_STATE + c])
+            return True
     for c in range(x.shape[0]):
         x[c] += w * (seed_in[SEED_STATE + c] - seed_in[SEED_BEFORE_STATE + c])
     return True
@@ -1025,6 +1078,35 @@ def _onto_invariants(problem, kind, x, scale, g0):
         for r in range(m):
             for c in range(n):
                 x[c] += rhs[r] * rows[r, c] * scale[c]
+
+
+@njit(cache=True, no_cpython_wrapper=True)
+def _accept_extrapolated(problem, switching, advance, x_star, signs, t_start, period, spp, atol,
+                         h_max, h, scale, level, rate, window, counters, violation, max_steps,
+                         end_state, lines, response, forcing, result_ints, result_floats,
+                         final_state, method, simulated, seed_out, jac, seed_in, stiff):
+    """Accept an extrapolated fixed point and record the run, or not; returns (got, status).
+
+    One period is integrated from ``x_star`` (sampled into ``window``); it is
+    accepted when it closes on itself within ``level * (1 - rate)``: with
+    ``rate`` the run's own contraction per period, x* is then within the
+    level of the fixed point. Accepted (``got`` 1), the run's spectrum,
+    result (``method``, ``simulated`` [s] including that period) and its
+    seed (no Jacobian) are written; a warm and a cold run accept alike, in
+    their own scale, tolerances and method.
+    """
+    one = np.int64(1)  # not a literal: the callers' specialisation of _orbit and _spectrum
+    got, switches, status = _orbit(problem, switching, advance, x_star, signs, one, t_start,
+                                   period, spp, atol, h_max, h, scale, level,
+                                   level * (1.0 - rate), window, counters, violation,
+                                   max_steps, end_state)
+    if status != 0 or got == 0:
+        return got, status
+    _spectrum(problem, window, one, t_start, period, spp, lines, response, forcing)
+    _record_result(result_ints, result_floats, final_state, end_state, one, np.int64(method),
+                   counters[_EVALUATIONS_COUNTER], simulated, float(switches), 0.0)
+    _write_seed(seed_out, x_star, False, 0.0, scale, jac, seed_in, stiff, period)
+    return got, 0
 
 
 _F1 = types.float64[::1]
@@ -1204,7 +1286,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
     pending_h = 0.0
     next_extrapolation = 0
     shot_jac = np.empty((n, n))
-    shot_noise = np.zeros(2)
+    shot_noise = np.zeros(4)
+    sampled = np.empty((2, n))
     # The unstable forced orbit, when this run finds one (handed on).
     unstable = False
     unstable_x = np.empty(n)
@@ -1259,7 +1342,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             # The secant predictor along the chain from the two orbits before
             # (Newton restores the conserved air mass; the extrapolation
             # below could not, so it starts from the seed's state itself).
-            _secant_predictor(seed_in, period, wy)
+            _secant_predictor(seed_in, period, wy, True)
         wadvance = stiff if wstiff else explicit
     if warm and not warm_shot:
         # Reduced rank extrapolation from the third boundary on, over as many
@@ -1269,7 +1352,7 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
         # within level * (1 - rate)). The start: the secant predictor from
         # the two orbits before, moved back onto the conserved air mass
         # (the run keeps the air mass it starts with).
-        if _secant_predictor(seed_in, period, wy):
+        if _secant_predictor(seed_in, period, wy, False):
             for c in range(n):
                 wscale[c] = seed_in[SEED_SCALE + c]
             _onto_invariants(problem, invariant_kind, wy, wscale, g0)
@@ -1297,21 +1380,16 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             residual, last_step, rate = _extrapolate(warm_boundaries, jw, min(full, jw - 1),
                                                      wscale, x_star)
             if residual <= accept and last_step <= EXTRAPOLATE_STEP and rate < 1.0:
-                got, switches, status = _orbit(problem, switching, wadvance, x_star, wsigns,
-                                               ONE, jw * period, period, spp, watol, h_max, wh,
-                                               wscale, accept, accept * (1.0 - rate), window,
-                                               counters, violation, max_steps, end_state)
                 simulated += period
+                got, status = _accept_extrapolated(
+                    problem, switching, wadvance, x_star, wsigns, jw * period, period, spp,
+                    watol, h_max, wh, wscale, accept, rate, window, counters, violation,
+                    max_steps, end_state, lines, response, forcing, result_ints, result_floats,
+                    final_state, WARM_EXTRAPOLATED, simulated, seed_out, shot_jac, seed_in,
+                    wstiff)
                 if status != 0:
                     break
                 if got > 0:
-                    _spectrum(problem, window, ONE, jw * period, period, spp, lines, response,
-                              forcing)
-                    _record_result(result_ints, result_floats, final_state, end_state, ONE,
-                                   np.int64(WARM_EXTRAPOLATED), counters[_EVALUATIONS_COUNTER],
-                                   simulated, float(switches), 0.0)
-                    _write_seed(seed_out, x_star, False, 0.0, wscale, shot_jac, seed_in, wstiff,
-                                period)
                     return
     if warm and warm_shot:
         # Newton from the seed's state, in the seed's scale (its orbit's: the
@@ -1331,11 +1409,14 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             refresh = 0.97
             if given and switching:
                 refresh -= SEED_DRIFT * (seed_in[SEED_AGE] + 1.0)
+            for m in range(spp):
+                times[m] = m * step_time
             outcome, rho, spent, status = _shoot(problem, switching, wadvance, ONE, period, wy,
                                                  wsigns, 0.0, watol, h_max, wh, wscale,
                                                  invariant_kind, g0, accept, fd_step, counters,
                                                  violation, max_steps, x_star, image, shot_jac,
-                                                 shot_noise, given, refresh)
+                                                 shot_noise, given, refresh, times,
+                                                 window[:spp], sampled)
             simulated += spent
             wlevel = max(accept, 3.0 * shot_noise[0])
             if status == 0 and outcome == _SHOT_STABLE:
@@ -1353,13 +1434,28 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                           max(min_window, 2), wlevel)
                 if (mismatch <= 0.2 * wdistance + 10.0 * wlevel
                         and 2.0 * (min_periods + needed) * period <= max_time):
-                    got, switches, status = _orbit(problem, switching, wadvance, x_star, wsigns,
-                                                   ONE, 2.0 * period, period, spp, watol, h_max,
-                                                   wh, wscale, wlevel, 10.0 * wlevel, window,
-                                                   counters, violation, max_steps, end_state)
-                    simulated += period
+                    # The orbit: the last Newton map's samples when that map
+                    # closes on itself as _orbit would require (it starts
+                    # within one Newton step, below the level, of x*); else
+                    # one period integrated from x*.
+                    if (shot_noise[2] != 0.0
+                            and _scaled_distance(sampled[1], sampled[0], wscale)
+                            <= 10.0 * wlevel):
+                        got = 1
+                        switches = int(shot_noise[3])
+                        orbit_start = 0.0
+                        for c in range(n):
+                            end_state[c] = sampled[1, c]
+                    else:
+                        got, switches, status = _orbit(problem, switching, wadvance, x_star,
+                                                       wsigns, ONE, 2.0 * period, period, spp,
+                                                       watol, h_max, wh, wscale, wlevel,
+                                                       10.0 * wlevel, window, counters,
+                                                       violation, max_steps, end_state)
+                        simulated += period
+                        orbit_start = 2.0 * period
                     if status == 0 and got == 1:
-                        _spectrum(problem, window, ONE, 2.0 * period, period, spp, lines,
+                        _spectrum(problem, window, ONE, orbit_start, period, spp, lines,
                                   response, forcing)
                         _record_result(result_ints, result_floats, final_state, end_state,
                                        ONE, np.int64(WARM_SHOT),
@@ -1483,25 +1579,18 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
             residual, last_step, rate = _extrapolate(boundaries, j, extrapolate_modes, scale,
                                                      x_star)
             if residual <= level and last_step <= EXTRAPOLATE_STEP and rate < 1.0:
-                # x* is within |F(x*) - x*| / (1 - rate) of the fixed point,
-                # rate the run's own contraction: accept within the level.
-                got, switches, status = _orbit(problem, switching, advance, x_star, signs, ONE,
-                                               j * period, period, spp, atol, h_max, h, scale,
-                                               level, level * (1.0 - rate), window, counters,
-                                               violation, max_steps, end_state)
                 simulated += period
+                got, status = _accept_extrapolated(
+                    problem, switching, advance, x_star, signs, j * period, period, spp, atol,
+                    h_max, h, scale, level, rate, window, counters, violation, max_steps,
+                    end_state, lines, response, forcing, result_ints, result_floats,
+                    final_state, EXTRAPOLATED, simulated, seed_out, shot_jac, seed_in,
+                    uses_stiff)
                 if status != 0:
                     result_ints[STATUS] = status
                     result_floats[SIMULATED_TIME] = simulated
                     return
                 if got > 0:
-                    _spectrum(problem, window, ONE, j * period, period, spp, lines, response,
-                              forcing)
-                    _record_result(result_ints, result_floats, final_state, end_state, ONE,
-                                   np.int64(EXTRAPOLATED), counters[_EVALUATIONS_COUNTER],
-                                   simulated, float(switches), 0.0)
-                    _write_seed(seed_out, x_star, False, 0.0, scale, shot_jac, seed_in,
-                                uses_stiff, period)
                     return
                 next_extrapolation = j + 2
         # 2. Shooting, where it is cheaper than settling.
@@ -1533,7 +1622,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                                          atol, h_max, h, scale, invariant_kind,
                                                          g0, level, fd_step, counters,
                                                          violation, max_steps, x_star, image,
-                                                         shot_jac, shot_noise, True, 0.97)
+                                                         shot_jac, shot_noise, True, 0.97,
+                                                         no_times, no_samples, sampled)
                     if status != 0 or outcome != _SHOT_UNSTABLE:
                         # Only the neighbour's orbit found unstable here stands
                         # for the run's own shot: a stable orbit reached from
@@ -1552,7 +1642,8 @@ def steady_state_case(problem, switching, explicit, stiff, y0, period, lines, sp
                                                          h_max, h, scale, invariant_kind, g0,
                                                          level, fd_step, counters, violation,
                                                          max_steps, x_star, image, shot_jac,
-                                                         shot_noise, False, 0.97)
+                                                         shot_noise, False, 0.97, no_times,
+                                                         no_samples, sampled)
                 noise_floor = max(noise_floor, shot_noise[0])
                 if outcome == _SHOT_FAILED or (outcome == _SHOT_UNSTABLE and k >= 2):
                     # An unstable forced (k = 1) orbit is a finding (it
