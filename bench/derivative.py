@@ -27,7 +27,8 @@ model's right-hand side); ``rhs_ns`` the model's own right-hand side alone
 baseline); ``ratio`` their quotient, the cost of the engine's layer.
 ``input_ns`` is :func:`~airsusp.excitation.excitation_input` alone,
 ``orifice_ns`` :func:`~airsusp.physics.orifice.orifice_mass_flow`,
-``gas_ns`` :func:`~airsusp.physics.gas.pressure_rates` and ``geometry_ns``
+``gas_ns`` :func:`~airsusp.physics.gas.pressure_rates` (with the two
+logarithms it takes) and ``geometry_ns``
 :func:`~airsusp.physics.geometry.interpolate_geometry`, each at the same
 samples (quarter cars only). ``blend_share`` is the share of samples in the
 orifice's regularised band, ``no_flow_share`` of those with no flow (a
@@ -38,6 +39,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 
@@ -125,9 +127,12 @@ def _gas_loop(p, springs, reservoirs, volumes, rates, flows, calls):
     count = springs.shape[0]
     k = 0
     for _ in range(calls):
+        spring_log = math.log(springs[k] / p[L.PRESSURE])
+        reservoir_log = math.log(reservoirs[k] / p[L.PRESSURE])
         a, b = pressure_rates(springs[k], volumes[k], rates[k], reservoirs[k],
                               p[L.RESERVOIR_VOLUME], flows[k], p[L.PRESSURE],
-                              p[L.POLYTROPIC_INDEX], p[L.GAS_CONSTANT], p[L.TEMPERATURE])
+                              p[L.POLYTROPIC_INDEX], p[L.GAS_CONSTANT], p[L.TEMPERATURE],
+                              spring_log, reservoir_log)
         total += a + b
         k = k + 1 if k + 1 < count else 0
     return total

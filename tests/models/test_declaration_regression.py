@@ -12,6 +12,14 @@ The time histories of that matrix are run as they were recorded: rtol 1e-8,
 steps not ending at the flow's kinks. The engine's default since then (rtol
 2e-8, steps to the kinks: docs/performance.md "Time histories") has
 fingerprints of its own, recorded when it became the default (``DEFAULT``).
+
+Both sets were recorded anew (26 of the 34 and the 5 defaults changed; the
+linear models but the describing-function ones, the resonance bands and the
+law plans did not) when the model's three powers
+became exponentials of two shared logarithms (``ln(P_sp/P_sp,e)``,
+``ln(P_r/P_sp,e)``: :func:`airsusp.models.suspension.suspension_element`),
+which moves the derivative by a few ulp; the H of the paper workload moved
+by at most 6.5e-6 relative, no period multiple changed.
 """
 
 import hashlib
@@ -99,37 +107,37 @@ def fingerprints(paper) -> dict[str, str]:
 
 
 REFERENCE = {
-    'steady q1 fixed 1.3': 'fb0da9b08c900049',
-    'steady q1 skyhook 2.0': '59a5f7d4ea74e578',
-    'steady q1 hybrid-continuous 1.7': 'fd92ebf7c5c34e5f',
-    'steady q1 add 1.5': '82958cc1f273a129',
-    'steady q1 multisine fixed': '4a571fe0d56e9dbf',
-    'steady q2 fixed 1.5': '041349a02e8bc5f9',
-    'steady q2 direct 1.2': 'b7f518e99dbe3441',
-    'steady q2 groundhook 2.5': 'ae2de8781eb093fc',
-    'steady q2 direct lag 1.4': '3e915a4a3a4d2553',
-    'time q2 road fixed': 'ecf984ae33e5458a',
-    'samples q2 road fixed': 'a8043adebae800b5',
-    'comfort q2 road fixed': '9d11a071f2843a12',
-    'time q2 road direct lag': '096e989e9ec26db4',
-    'samples q2 road direct lag': 'feb2278718043f8f',
-    'comfort q2 road direct lag': 'd3d8b009c98c765f',
-    'time q2 road groundhook': 'ce24b128219e2d96',
-    'samples q2 road groundhook': 'f0290f5699ceb6fd',
-    'comfort q2 road groundhook': 'c8336e692b96cbd2',
-    'time q1 sine direct': 'd3d2a9f8841a384a',
-    'samples q1 sine direct': '694345e0b34f941e',
-    'comfort q1 sine direct': '8154a34cdf77b16d',
-    'time q1 multisine add': 'c1d34f57546098dd',
-    'samples q1 multisine add': '557852297b21b1b8',
-    'comfort q1 multisine add': '673340b30695fcb1',
+    'steady q1 fixed 1.3': '1aa2152f0b56cc3a',
+    'steady q1 skyhook 2.0': 'a6ae628617656687',
+    'steady q1 hybrid-continuous 1.7': 'a787d9f65c563ad1',
+    'steady q1 add 1.5': '0e0cb989f1b1d4c1',
+    'steady q1 multisine fixed': 'f7bb4d4be83b9e4c',
+    'steady q2 fixed 1.5': '4e67196599131340',
+    'steady q2 direct 1.2': 'b423f8fd74e875b1',
+    'steady q2 groundhook 2.5': '61005077e8f607fb',
+    'steady q2 direct lag 1.4': 'cc5592144dc00ad0',
+    'time q2 road fixed': '0b53f74793c002b5',
+    'samples q2 road fixed': 'fb3ba79d79ee3322',
+    'comfort q2 road fixed': '45b422fdb90b5db2',
+    'time q2 road direct lag': 'df313d7593f33a10',
+    'samples q2 road direct lag': '9afeb38383a0f5ed',
+    'comfort q2 road direct lag': '8345db361a52fab7',
+    'time q2 road groundhook': 'e451c141629c598d',
+    'samples q2 road groundhook': '2e07f2d9ee5ab02b',
+    'comfort q2 road groundhook': '2af0681e610866f5',
+    'time q1 sine direct': 'c4fba84a00f3e1bf',
+    'samples q1 sine direct': '9db20068f2429181',
+    'comfort q1 sine direct': '13d1d969055cacfb',
+    'time q1 multisine add': '72051dc29341ea0e',
+    'samples q1 multisine add': 'a9e2cc3316c7ad45',
+    'comfort q1 multisine add': '738b628a01b87ced',
     'linear quarter1 None': 'bdf0b91811ea8057',
-    'linear quarter1 describing': 'a7fed18d9beb1a65',
+    'linear quarter1 describing': 'd34999419d5b9c50',
     'linear quarter1 0.0': 'c91cea2f9e7e2b44',
     'band quarter1': '4488b90303cc728e',
     'plan quarter1': '5308e8b965b02936',
     'linear quarter2 None': 'c3828f9de2c81b8e',
-    'linear quarter2 describing': 'fbfd93bf908f8b2b',
+    'linear quarter2 describing': '21efff2e8c50959b',
     'linear quarter2 0.0': 'c5484e1257d1117c',
     'band quarter2': '0dbe2a7ca45f3a86',
     'plan quarter2': '44624a21eca43eec',
@@ -146,11 +154,11 @@ def default_fingerprints(paper) -> dict[str, str]:
 
 
 DEFAULT = {
-    'default time q2 road fixed': '026ff88a064cc640',
-    'default time q2 road direct lag': '45d42013b01c7c78',
-    'default time q2 road groundhook': 'f385525476c2af3e',
-    'default time q1 sine direct': 'f074165a7785b1b3',
-    'default time q1 multisine add': 'cc579a0f4a78d6a6',
+    'default time q2 road fixed': '3187d817376fcfc2',
+    'default time q2 road direct lag': '0b9a7bf7ca6c61d2',
+    'default time q2 road groundhook': '38a78dbbd72ca954',
+    'default time q1 sine direct': '479e0b0967a69090',
+    'default time q1 multisine add': '91142c3f56e58316',
 }
 
 

@@ -1,5 +1,7 @@
 """Chamber pressure rates and air mass (docs/model.md section 2)."""
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -8,6 +10,7 @@ from hypothesis import strategies as st
 from airsusp.physics.constants import GAS_CONSTANT_AIR
 from airsusp.physics.gas import (
     air_mass,
+    polytropic_flow_factor,
     pressure_rates,
     reservoir_pressure_rate,
     spring_pressure_rate,
@@ -84,8 +87,23 @@ def test_closed_chamber_follows_polytrope():
 def test_pressure_rates_are_the_two_equations_bit_for_bit(mass_flow, volume_rate):
     # pressure_rates leaves the power out of a zero flow term: the same numbers, signed zeros too.
     spring, reservoir = pressure_rates(5.2e5, 0.01, volume_rate, 4.9e5, 0.04, mass_flow, PE,
-                                       1.4, R, T)
+                                       1.4, R, T, math.log(5.2e5 / PE), math.log(4.9e5 / PE))
     want_spring = spring_pressure_rate(5.2e5, 0.01, volume_rate, mass_flow, PE, 1.4, R, T)
     want_reservoir = reservoir_pressure_rate(4.9e5, 0.04, mass_flow, PE, 1.4, R, T)
     assert np.float64(spring).tobytes() == np.float64(want_spring).tobytes()
     assert np.float64(reservoir).tobytes() == np.float64(want_reservoir).tobytes()
+
+
+@given(st.floats(min_value=2e4, max_value=3e6), indices)
+def test_polytropic_factor_from_the_log_is_the_power(pressure, n):
+    # (P/P_e)^((n-1)/n) of Eqs. (14), (19) taken as exp((n-1)/n ln(P/P_e)): a few ulp of pow.
+    factor = polytropic_flow_factor(math.log(pressure / PE), n)
+    assert factor == pytest.approx((pressure / PE) ** ((n - 1.0) / n), rel=4e-16)
+
+
+@pytest.mark.parametrize("pressure", [1e3, 4.9e5, PE, 5.2e5, 4e7])
+def test_isothermal_factor_is_exactly_one(pressure):
+    # n = 1: the exponent is 0 and (P/P_e)^0 = 1 exactly, whatever the pressure.
+    assert polytropic_flow_factor(math.log(pressure / PE), 1.0) == 1.0
+    want = R * T / 0.01 * 1e-3 - 1.0 * pressure / 0.01 * 2e-3
+    assert spring_pressure_rate(pressure, 0.01, 2e-3, 1e-3, PE, 1.0, R, T) == want

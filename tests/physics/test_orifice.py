@@ -12,6 +12,7 @@ from airsusp.physics.orifice import (
     orifice_flow_magnitude,
     orifice_mass_flow,
     orifice_mass_flow_exact,
+    orifice_mass_flow_from_logs,
 )
 
 R = GAS_CONSTANT_AIR
@@ -205,3 +206,45 @@ def test_choke_point_found_by_bisection_is_the_true_r_c(law):
         middle = 0.5 * (low + high)
         low, high = (middle, high) if flow(middle) == choked else (low, middle)
     assert low == pytest.approx(RC_TRUE, abs=1e-9)
+
+
+def _regularised_closed_form(spring, reservoir, eps):
+    # orifice_mass_flow's law written with pow, from docs/model.md section 4.
+    upstream, downstream = max(spring, reservoir), min(spring, reservoir)
+    ratio = downstream / upstream
+
+    def exact(r):
+        if r <= RC_TRUE:
+            return CD * AREA * upstream * math.sqrt(GAMMA / (R * T)) * (
+                2 / (GAMMA + 1)) ** ((GAMMA + 1) / (2 * (GAMMA - 1)))
+        return CD * AREA * upstream * math.sqrt(
+            2 * GAMMA / ((GAMMA - 1) * R * T) * (r ** (2 / GAMMA) - r ** ((GAMMA + 1) / GAMMA)))
+
+    if 1 - ratio >= eps:
+        magnitude = exact(ratio)
+    else:
+        r = 1 - eps
+        shape = r ** (2 / GAMMA) - r ** ((GAMMA + 1) / GAMMA)
+        slope = 2 / GAMMA * r ** (2 / GAMMA - 1) - (GAMMA + 1) / GAMMA * r ** (1 / GAMMA)
+        b = -eps * slope / (2 * shape)
+        s = (1 - ratio) / eps
+        magnitude = exact(r) * ((2 - b) * s + (b - 1) * s * s)
+    return magnitude if reservoir >= spring else -magnitude
+
+
+@pytest.mark.parametrize("reference", [5e5, 3.1e5, 1e5])
+@pytest.mark.parametrize("spring, reservoir", [(5.2e5, 4.9e5), (4.9e5, 5.2e5), (5e5, 5e5),
+                                               (5e5, 5e5 * (1 - 3e-5)), (5e5 * (1 - 3e-5), 5e5),
+                                               (5e5, 5e5 * (1 - 1e-4)), (9e5, 3e5), (3e5, 9e5),
+                                               (5e5, 5e5 * (1 - 2e-3))])
+def test_flow_from_logs_is_the_law_for_any_reference_pressure(spring, reservoir, reference):
+    # ln(P_d/P_u) from the difference of the logs against any P_0: the same law, to the
+    # cancellation of r^(2/g) - r^((g+1)/g) near r = 1 (1e-12 at x = 1e-4, as with pow).
+    eps = 1e-4
+    want = _regularised_closed_form(spring, reservoir, eps)
+    got = orifice_mass_flow_from_logs(spring, reservoir, math.log(spring / reference),
+                                      math.log(reservoir / reference), D, CD, R, T, eps)
+    assert got == pytest.approx(want, rel=2e-12, abs=0.0)
+    assert orifice_mass_flow(spring, reservoir, D, CD, R, T, eps) == pytest.approx(
+        want, rel=2e-12, abs=0.0)
+    assert np.sign(got) == np.sign(want)

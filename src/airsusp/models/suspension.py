@@ -16,7 +16,7 @@ from airsusp.models import layout as L
 from airsusp.physics.force import air_spring_force_gauge, air_spring_force_paper
 from airsusp.physics.gas import pressure_rates
 from airsusp.physics.geometry import interpolate_geometry
-from airsusp.physics.orifice import orifice_mass_flow
+from airsusp.physics.orifice import orifice_mass_flow_from_logs
 
 __all__ = ["suspension_element"]
 
@@ -36,6 +36,11 @@ def suspension_element(relative_displacement: float, relative_velocity: float,
         V'   = (dV/dh) h'                                   (18)
         m'   = orifice flow into the spring                 (22), (23)
         P_sp', P_r'                                         (14), (19), corrected
+
+    The three powers of (22), (14) and (19) are exponentials of the two
+    logarithms ``ln(P_sp/P_sp,e)`` and ``ln(P_r/P_sp,e)``, taken once here
+    (none with a closed valve): ``(P_d/P_u)^(1/gamma)`` from their
+    difference, ``(P/P_sp,e)^((n-1)/n)`` from each.
 
     Parameters
     ----------
@@ -83,13 +88,23 @@ def suspension_element(relative_displacement: float, relative_velocity: float,
     n = p[L.POLYTROPIC_INDEX]
     gas_constant = p[L.GAS_CONSTANT]
     temperature = p[L.TEMPERATURE]
-    mass_flow = orifice_mass_flow(spring_pressure, reservoir_pressure, valve_diameter,
-                                  p[L.DISCHARGE_COEFFICIENT], gas_constant, temperature,
-                                  p[L.ORIFICE_EPS])
+    if valve_diameter > 0.0:
+        # ln(P / P_sp,e) of both chambers, taken once: the orifice's pressure
+        # ratio and the gas's two powers are exponentials of them.
+        spring_log_ratio = math.log(spring_pressure / equilibrium_pressure)
+        reservoir_log_ratio = math.log(reservoir_pressure / equilibrium_pressure)
+    else:
+        spring_log_ratio = 0.0  # closed valve: no flow, not read
+        reservoir_log_ratio = 0.0
+    mass_flow = orifice_mass_flow_from_logs(spring_pressure, reservoir_pressure,
+                                            spring_log_ratio, reservoir_log_ratio,
+                                            valve_diameter, p[L.DISCHARGE_COEFFICIENT],
+                                            gas_constant, temperature, p[L.ORIFICE_EPS])
     d_spring, d_reservoir = pressure_rates(spring_pressure, volume,
                                            volume_slope * relative_velocity, reservoir_pressure,
                                            p[L.RESERVOIR_VOLUME], mass_flow,
-                                           equilibrium_pressure, n, gas_constant, temperature)
+                                           equilibrium_pressure, n, gas_constant, temperature,
+                                           spring_log_ratio, reservoir_log_ratio)
     if p[L.FORCE_LAW] == 0.0:
         force += air_spring_force_paper(spring_pressure, equilibrium_pressure, area)
     else:

@@ -13,7 +13,56 @@ import math
 
 from numba import njit
 
-__all__ = ["air_mass", "pressure_rates", "reservoir_pressure_rate", "spring_pressure_rate"]
+__all__ = ["air_mass", "polytropic_flow_factor", "pressure_rates", "reservoir_pressure_rate",
+           "spring_pressure_rate"]
+
+
+@njit(cache=True, inline="always")
+def polytropic_flow_factor(log_pressure_ratio: float, polytropic_index: float) -> float:
+    """The factor ``(P / P_sp,e)^((n-1)/n)`` of Eqs. (14) and (19), from its logarithm [-].
+
+    docs/model.md section 2::
+
+        (P / P_sp,e)^((n-1)/n) = exp((n-1)/n * ln(P / P_sp,e))
+
+    Taken from ``ln(P / P_sp,e)`` so that the model's derivative, which needs
+    the same logarithms for the orifice's pressure ratio (section 4), takes
+    each chamber's logarithm once and pays one ``exp`` here instead of a
+    ``pow`` (:func:`airsusp.models.suspension.suspension_element`). In the
+    isothermal case n = 1 the exponent is 0 and the factor is exactly 1 for
+    any finite logarithm (any positive, finite pressure).
+
+    Parameters
+    ----------
+    log_pressure_ratio : float
+        ln(P / P_sp,e) of the chamber's absolute pressure P [-], finite.
+    polytropic_index : float
+        Chamber process index n [-], 1 <= n <= 1.4.
+
+    Returns
+    -------
+    float
+        (P / P_sp,e)^((n-1)/n) [-], > 0.
+    """
+    n = polytropic_index
+    return math.exp((n - 1.0) / n * log_pressure_ratio)
+
+
+@njit(cache=True, inline="always")
+def _spring_rate(spring_pressure, spring_volume, volume_rate, mass_flow, factor,
+                 polytropic_index, gas_constant, temperature):
+    """Eq. (14) corrected with its factor ``(P_sp / P_sp,e)^((n-1)/n)`` given [Pa/s]."""
+    n = polytropic_index
+    flow_term = n * gas_constant * temperature / spring_volume * factor * mass_flow
+    return flow_term - n * spring_pressure / spring_volume * volume_rate
+
+
+@njit(cache=True, inline="always")
+def _reservoir_rate(reservoir_volume, mass_flow, factor, polytropic_index, gas_constant,
+                    temperature):
+    """Eq. (19) corrected with its factor ``(P_r / P_sp,e)^((n-1)/n)`` given [Pa/s]."""
+    n = polytropic_index
+    return -n * gas_constant * temperature / reservoir_volume * factor * mass_flow
 
 
 @njit(cache=True)
@@ -29,12 +78,13 @@ def spring_pressure_rate(spring_pressure: float, spring_volume: float, volume_ra
 
     The paper prints ``+ n P_sp/V_sp * V_sp'``; compression (V_sp' < 0) must
     raise the pressure, so the sign is ``-``. With n = 1 this is the
-    isothermal Eq. (16), corrected the same way.
+    isothermal Eq. (16), corrected the same way. The power is taken as
+    :func:`polytropic_flow_factor` of ``ln(P_sp / P_sp,e)``.
 
     Parameters
     ----------
     spring_pressure : float
-        Absolute air-spring pressure P_sp [Pa].
+        Absolute air-spring pressure P_sp [Pa], > 0.
     spring_volume : float
         Air-spring volume V_sp [m^3], > 0.
     volume_rate : float
@@ -55,10 +105,10 @@ def spring_pressure_rate(spring_pressure: float, spring_volume: float, volume_ra
     float
         dP_sp/dt [Pa/s].
     """
-    n = polytropic_index
-    flow_term = (n * gas_constant * temperature / spring_volume
-                 * (spring_pressure / equilibrium_pressure) ** ((n - 1.0) / n) * mass_flow)
-    return flow_term - n * spring_pressure / spring_volume * volume_rate
+    factor = polytropic_flow_factor(math.log(spring_pressure / equilibrium_pressure),
+                                    polytropic_index)
+    return _spring_rate(spring_pressure, spring_volume, volume_rate, mass_flow, factor,
+                        polytropic_index, gas_constant, temperature)
 
 
 @njit(cache=True)
@@ -74,12 +124,13 @@ def reservoir_pressure_rate(reservoir_pressure: float, reservoir_volume: float,
 
     ``m_dot`` is the flow into the air spring, i.e. out of the reservoir, hence
     the minus sign. The isothermal form (20) is this with n = 1 (the paper's
-    (20) keeps a stray n).
+    (20) keeps a stray n). The power is taken as :func:`polytropic_flow_factor`
+    of ``ln(P_r / P_sp,e)``.
 
     Parameters
     ----------
     reservoir_pressure : float
-        Absolute reservoir pressure P_r [Pa].
+        Absolute reservoir pressure P_r [Pa], > 0.
     reservoir_volume : float
         Reservoir volume V_r [m^3], > 0 (constant).
     mass_flow : float
@@ -98,26 +149,34 @@ def reservoir_pressure_rate(reservoir_pressure: float, reservoir_volume: float,
     float
         dP_r/dt [Pa/s].
     """
-    n = polytropic_index
-    return (-n * gas_constant * temperature / reservoir_volume
-            * (reservoir_pressure / equilibrium_pressure) ** ((n - 1.0) / n) * mass_flow)
+    factor = polytropic_flow_factor(math.log(reservoir_pressure / equilibrium_pressure),
+                                    polytropic_index)
+    return _reservoir_rate(reservoir_volume, mass_flow, factor, polytropic_index, gas_constant,
+                           temperature)
 
 
 @njit(cache=True, inline="always")
 def pressure_rates(spring_pressure: float, spring_volume: float, volume_rate: float,
                    reservoir_pressure: float, reservoir_volume: float, mass_flow: float,
                    equilibrium_pressure: float, polytropic_index: float, gas_constant: float,
-                   temperature: float):
+                   temperature: float, spring_log_ratio: float, reservoir_log_ratio: float):
     """Both pressure rates, dP_sp/dt and dP_r/dt [Pa/s], Eqs. (14) and (19) corrected.
 
-    :func:`spring_pressure_rate` and :func:`reservoir_pressure_rate`, except
-    that when no air flows (``mass_flow == 0``: a closed valve, the off mode
-    of a switching law with ``valve_d_min = 0``, about 40 % of a road run)
-    the powers ``(P / P_sp,e)^((n-1)/n)`` are not taken: they multiply a
-    zero. For positive, finite pressure ratios the power is positive and
-    finite, so the product is the same signed zero and the rates are
-    bit-identical. The two powers sit in one branch so that the compiler
-    keeps it a branch (one power alone it computes anyway and selects).
+    docs/model.md section 2::
+
+        P_sp' =  n R T_e / V_sp * (P_sp / P_sp,e)^((n-1)/n) * m_dot  -  n P_sp / V_sp * V_sp'
+        P_r'  = -n R T_e / V_r  * (P_r  / P_sp,e)^((n-1)/n) * m_dot
+
+    :func:`spring_pressure_rate` and :func:`reservoir_pressure_rate` (bit for
+    bit, given ``ln(P / P_sp,e)`` as they compute it), with the logarithms of
+    the two pressure ratios given: the caller has them already for the orifice
+    (:func:`airsusp.physics.orifice.orifice_mass_flow_from_logs`), and each
+    power is then one ``exp`` (:func:`polytropic_flow_factor`). When no air
+    flows (``mass_flow == 0``: a closed valve, the off mode of a switching law
+    with ``valve_d_min = 0``, about 40 % of a road run) the powers are not
+    taken and the logarithms are not read: they multiply a zero. For
+    positive, finite pressure ratios the power is positive and finite, so the
+    product is the same signed zero and the rates are bit-identical.
 
     Parameters
     ----------
@@ -128,6 +187,8 @@ def pressure_rates(spring_pressure: float, spring_volume: float, volume_rate: fl
     mass_flow, equilibrium_pressure, polytropic_index, gas_constant, temperature : float
         m_dot into the spring [kg/s], P_sp,e [Pa], n [-], R [J/(kg K)] and
         T_e [K], as in the two functions.
+    spring_log_ratio, reservoir_log_ratio : float
+        ln(P_sp / P_sp,e) and ln(P_r / P_sp,e) [-] (read only when m_dot != 0).
 
     Returns
     -------
@@ -144,10 +205,12 @@ def pressure_rates(spring_pressure: float, spring_volume: float, volume_rate: fl
                   - n * spring_pressure / spring_volume * volume_rate)
         reservoir = -n * gas_constant * temperature / reservoir_volume * mass_flow
         return spring, reservoir
-    return (spring_pressure_rate(spring_pressure, spring_volume, volume_rate, mass_flow,
-                                 equilibrium_pressure, n, gas_constant, temperature),
-            reservoir_pressure_rate(reservoir_pressure, reservoir_volume, mass_flow,
-                                    equilibrium_pressure, n, gas_constant, temperature))
+    return (_spring_rate(spring_pressure, spring_volume, volume_rate, mass_flow,
+                         polytropic_flow_factor(spring_log_ratio, n), n, gas_constant,
+                         temperature),
+            _reservoir_rate(reservoir_volume, mass_flow,
+                            polytropic_flow_factor(reservoir_log_ratio, n), n, gas_constant,
+                            temperature))
 
 
 @njit(cache=True)

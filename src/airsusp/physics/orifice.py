@@ -19,29 +19,50 @@ from numba import njit
 
 from airsusp.physics.constants import ORIFICE_GAMMA
 
-__all__ = ["orifice_flow_magnitude", "orifice_mass_flow", "orifice_mass_flow_exact"]
+__all__ = ["orifice_flow_magnitude", "orifice_mass_flow", "orifice_mass_flow_exact",
+           "orifice_mass_flow_from_logs"]
 
 _GAMMA = ORIFICE_GAMMA
 _CRITICAL_RATIO = (2.0 / (_GAMMA + 1.0)) ** (_GAMMA / (_GAMMA - 1.0))
 _CHOKED_FACTOR = (2.0 / (_GAMMA + 1.0)) ** ((_GAMMA + 1.0) / (2.0 * (_GAMMA - 1.0)))
+_INVERSE_GAMMA = 1.0 / _GAMMA
 
 
-@njit(cache=True)
-def _subsonic_shape(ratio: float) -> float:
+@njit(cache=True, inline="always")
+def _subsonic_root(log_ratio: float) -> float:
+    """a = r^(1/gamma) = exp(ln(r) / gamma) [-], from ln(r) (the one power of Eq. (22))."""
+    return math.exp(log_ratio * _INVERSE_GAMMA)
+
+
+@njit(cache=True, inline="always")
+def _subsonic_shape(ratio: float, root: float) -> float:
     """phi(r) = r^(2/gamma) - r^((gamma+1)/gamma) of Eq. (22) [-].
 
-    Written with one power, ``a = r^(1/gamma)``: ``phi = a^2 - r a`` (this
-    sits in the innermost loop of every run).
+    Written with one power, ``a = r^(1/gamma)`` given (:func:`_subsonic_root`):
+    ``phi = a^2 - r a`` (this sits in the innermost loop of every run).
     """
-    root = ratio ** (1.0 / _GAMMA)
     return root * (root - ratio)
 
 
-@njit(cache=True)
-def _subsonic_shape_slope(ratio: float) -> float:
-    """d phi / d r = (2/gamma) r^(2/gamma - 1) - ((gamma+1)/gamma) r^(1/gamma) [-]."""
-    root = ratio ** (1.0 / _GAMMA)
+@njit(cache=True, inline="always")
+def _subsonic_shape_slope(ratio: float, root: float) -> float:
+    """d phi / d r = (2/gamma) r^(2/gamma - 1) - ((gamma+1)/gamma) r^(1/gamma) [-].
+
+    With ``a = r^(1/gamma)`` given: ``a ((2/gamma) a / r - (gamma+1)/gamma)``.
+    """
     return root * ((2.0 / _GAMMA) * root / ratio - (_GAMMA + 1.0) / _GAMMA)
+
+
+@njit(cache=True, inline="always")
+def _flow_magnitude(upstream_pressure, ratio, log_ratio, orifice_area, discharge_coefficient,
+                    gas_constant, temperature):
+    """q of Eqs. (22), (23) at ``r = P_d/P_u`` with ``ln r`` given [kg/s] (P_u > 0, S > 0)."""
+    scale = discharge_coefficient * orifice_area * upstream_pressure
+    if ratio > _CRITICAL_RATIO:
+        root = _subsonic_root(log_ratio)
+        return scale * math.sqrt(2.0 * _GAMMA / ((_GAMMA - 1.0) * gas_constant * temperature)
+                                 * _subsonic_shape(ratio, root))
+    return scale * math.sqrt(_GAMMA / (gas_constant * temperature)) * _CHOKED_FACTOR
 
 
 @njit(cache=True)
@@ -57,6 +78,8 @@ def orifice_flow_magnitude(upstream_pressure: float, downstream_pressure: float,
 
     with ``r_c = (2/(gamma+1))^(gamma/(gamma-1)) = 0.5283`` (the paper prints
     0.518 and the exponent ``1/(1-n)`` in (23); these values make q continuous).
+    The one power is taken as ``r^(1/gamma) = exp(ln(r)/gamma)``, with
+    ``r^(2/gamma) - r^((gamma+1)/gamma) = a (a - r)``, ``a = r^(1/gamma)``.
 
     Parameters
     ----------
@@ -81,11 +104,8 @@ def orifice_flow_magnitude(upstream_pressure: float, downstream_pressure: float,
     if orifice_area <= 0.0 or upstream_pressure <= 0.0:
         return 0.0
     ratio = downstream_pressure / upstream_pressure
-    scale = discharge_coefficient * orifice_area * upstream_pressure
-    if ratio > _CRITICAL_RATIO:
-        return scale * math.sqrt(2.0 * _GAMMA / ((_GAMMA - 1.0) * gas_constant * temperature)
-                                 * _subsonic_shape(ratio))
-    return scale * math.sqrt(_GAMMA / (gas_constant * temperature)) * _CHOKED_FACTOR
+    return _flow_magnitude(upstream_pressure, ratio, math.log(ratio), orifice_area,
+                           discharge_coefficient, gas_constant, temperature)
 
 
 @njit(cache=True)
@@ -140,6 +160,8 @@ def orifice_mass_flow(spring_pressure: float, reservoir_pressure: float,
     ``q_e`` is the exact flow at ``x = eps`` and ``b = eps q'(eps)/q_e``.
     This blend is linear (laminar) at x = 0, matches value and slope at
     x = eps (C1), and tends to the exact law as eps -> 0 (docs/model.md section 4).
+    This is :func:`orifice_mass_flow_from_logs` with the logarithms taken
+    against the reservoir pressure, ``ln(P_sp/P_r)`` and 0.
 
     Parameters
     ----------
@@ -164,21 +186,71 @@ def orifice_mass_flow(spring_pressure: float, reservoir_pressure: float,
     float
         Mass flow into the air spring [kg/s].
     """
+    if spring_pressure > 0.0 and reservoir_pressure > 0.0 and valve_diameter > 0.0:
+        spring_log_ratio = math.log(spring_pressure / reservoir_pressure)
+    else:
+        spring_log_ratio = 0.0  # no flow, or choked: not read
+    return orifice_mass_flow_from_logs(spring_pressure, reservoir_pressure, spring_log_ratio,
+                                       0.0, valve_diameter, discharge_coefficient, gas_constant,
+                                       temperature, orifice_eps)
+
+
+@njit(cache=True, inline="always")
+def orifice_mass_flow_from_logs(spring_pressure: float, reservoir_pressure: float,
+                                spring_log_ratio: float, reservoir_log_ratio: float,
+                                valve_diameter: float, discharge_coefficient: float,
+                                gas_constant: float, temperature: float,
+                                orifice_eps: float) -> float:
+    """Mass flow into the air spring, regularised, from the pressures' logarithms [kg/s].
+
+    :func:`orifice_mass_flow` (docs/model.md section 4, Eqs. (22), (23)
+    corrected) with ``ln(P_sp/P_0)`` and ``ln(P_r/P_0)`` given for any
+    common reference pressure P_0: the power of Eq. (22) is taken as::
+
+        r = P_d / P_u,   ln r = -|ln(P_sp/P_0) - ln(P_r/P_0)|,   r^(1/gamma) = exp(ln(r) / gamma)
+
+    The model's derivative takes P_0 = P_sp,e and shares the two logarithms
+    with the gas's powers (:func:`airsusp.physics.gas.pressure_rates`): three
+    powers become two logarithms and three exponentials
+    (:func:`airsusp.models.suspension.suspension_element`). In the
+    regularised band the exact law is taken at ``r = 1 - eps`` and the
+    logarithms are not read.
+
+    Parameters
+    ----------
+    spring_pressure, reservoir_pressure : float
+        Absolute air-spring and reservoir pressures P_sp, P_r [Pa].
+    spring_log_ratio, reservoir_log_ratio : float
+        ln(P_sp/P_0) and ln(P_r/P_0) [-] for one reference pressure P_0 [Pa].
+    valve_diameter, discharge_coefficient, gas_constant, temperature, orifice_eps : float
+        d [m] (0: a closed valve), C_d [-], R [J/(kg K)], T_e [K] and the
+        regularisation's eps [-], as in :func:`orifice_mass_flow`.
+
+    Returns
+    -------
+    float
+        Mass flow into the air spring [kg/s].
+    """
     upstream = max(spring_pressure, reservoir_pressure)
     downstream = min(spring_pressure, reservoir_pressure)
     if upstream <= 0.0 or valve_diameter <= 0.0:
         return 0.0
-    deficit = 1.0 - downstream / upstream
+    ratio = downstream / upstream
+    deficit = 1.0 - ratio
     area = math.pi * valve_diameter * valve_diameter / 4.0
     if deficit >= orifice_eps:
-        magnitude = orifice_flow_magnitude(upstream, downstream, area, discharge_coefficient,
-                                           gas_constant, temperature)
+        magnitude = _flow_magnitude(upstream, ratio, -abs(spring_log_ratio - reservoir_log_ratio),
+                                    area, discharge_coefficient, gas_constant, temperature)
     else:
+        # The exact law at r = 1 - eps (> r_c: subsonic) and its slope; the
+        # compiler takes the power once for both.
         blend_ratio = 1.0 - orifice_eps
-        flow_at_eps = orifice_flow_magnitude(upstream, upstream * blend_ratio, area,
-                                             discharge_coefficient, gas_constant, temperature)
-        slope_ratio = (-orifice_eps * _subsonic_shape_slope(blend_ratio)
-                       / (2.0 * _subsonic_shape(blend_ratio)))
+        blend_log = math.log(blend_ratio)
+        flow_at_eps = _flow_magnitude(upstream, blend_ratio, blend_log, area,
+                                      discharge_coefficient, gas_constant, temperature)
+        root = _subsonic_root(blend_log)
+        slope_ratio = (-orifice_eps * _subsonic_shape_slope(blend_ratio, root)
+                       / (2.0 * _subsonic_shape(blend_ratio, root)))
         s = deficit / orifice_eps
         magnitude = flow_at_eps * ((2.0 - slope_ratio) * s + (slope_ratio - 1.0) * s * s)
     if reservoir_pressure >= spring_pressure:
