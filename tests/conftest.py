@@ -1,9 +1,56 @@
-"""Shared fixtures."""
+"""Shared fixtures, and the kernel cache filled before the first test."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import matplotlib
 import pytest
 
 matplotlib.use("Agg")
+
+# The engine's two large compiles, each in a process of its own: the
+# time-domain kernel (about 4 min of CPU from an empty cache) and the batch
+# engine's two warm-up parts (about 3.5 min together, airsusp.engine.warmup).
+_COMPILES = (
+    "from airsusp.engine import warmup; warmup.prepare('batch', kind='time')",
+    "from airsusp.engine import warmup\nfor part in warmup.PARTS: warmup.compile_part(part)",
+)
+
+
+def _whole_suite(config) -> bool:
+    """Whether this run is the whole suite (``pytest``, ``pytest tests``)."""
+    tests = Path(config.rootpath, "tests")
+    return all(Path(arg.split("::")[0]).resolve() == tests for arg in config.args)
+
+
+def pytest_sessionstart(session):
+    """Fill an empty kernel cache in two parallel processes before the first test.
+
+    From an empty cache the first test needing a kernel would compile it
+    alone, one kernel after another, while every other test waits (a fresh
+    clone, as CI runs it). Here both compiles run at once, on the two cores,
+    once per session (under pytest-xdist in the controller, before the
+    workers start); a warm cache costs one index read. A compile that fails
+    here is left to the first test that needs the kernel, as without this.
+    """
+    if os.environ.get("PYTEST_XDIST_WORKER") or not _whole_suite(session.config):
+        return  # the controller has filled it; a few tests compile what they need
+    from airsusp.engine import warmup
+
+    if warmup.kernels_cached() and warmup.time_kernel_cached():
+        return
+    # The children must import this very airsusp (the same sources, hence
+    # the same cache folder), and compile rather than start a warm-up.
+    environment = dict(os.environ, AIRSUSP_PARALLEL_COMPILE="0",
+                       PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    children = [subprocess.Popen([sys.executable, "-c", code], env=environment,
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                for code in _COMPILES]
+    for child in children:
+        child.wait()
+    warmup.warm_up()  # loads the parts from the cache, and records that it ran
 
 
 @pytest.fixture(scope="session")
