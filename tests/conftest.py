@@ -10,12 +10,15 @@ import pytest
 
 matplotlib.use("Agg")
 
-# The engine's two large compiles, each in a process of its own: the
-# time-domain kernel (about 4 min of CPU from an empty cache) and the batch
-# engine's two warm-up parts (about 3.5 min together, airsusp.engine.warmup).
+# The engine's large compiles, each in a process of its own: the
+# time-domain kernel and the batch engine's two warm-up parts
+# (airsusp.engine.warmup.PARTS), several minutes of CPU each from an empty
+# cache. Three processes on two cores: one after another, the parts would
+# take longer than the time-domain kernel beside them.
 _COMPILES = (
     "from airsusp.engine import warmup; warmup.prepare('batch', kind='time')",
-    "from airsusp.engine import warmup\nfor part in warmup.PARTS: warmup.compile_part(part)",
+    *(f"from airsusp.engine import warmup; warmup.compile_part({part!r})"
+      for part in ("steady", "integrators")),
 )
 
 
@@ -26,11 +29,11 @@ def _whole_suite(config) -> bool:
 
 
 def pytest_sessionstart(session):
-    """Fill an empty kernel cache in two parallel processes before the first test.
+    """Fill an empty kernel cache in parallel processes before the first test.
 
     From an empty cache the first test needing a kernel would compile it
     alone, one kernel after another, while every other test waits (a fresh
-    clone, as CI runs it). Here both compiles run at once, on the two cores,
+    clone, as CI runs it). Here the compiles run at once, on the two cores,
     once per session (under pytest-xdist in the controller, before the
     workers start); a warm cache costs one index read. A compile that fails
     here is left to the first test that needs the kernel, as without this.

@@ -43,7 +43,7 @@ __all__ = ["COMPILE_NOTICE", "PARTS", "TIME_COMPILE_NOTICE", "compile_part", "ke
            "prepare", "time_kernel_cached", "warm_up"]
 
 #: What a caller is told before the batch engine compiles (an empty kernel cache).
-COMPILE_NOTICE = "compiling the batch engine, first run only (about a minute on 2 cores)\u2026"
+COMPILE_NOTICE = "compiling the batch engine, first run only (a few minutes on 2 cores)\u2026"
 
 #: The parts compiled in parallel, by name.
 PARTS = ("steady", "integrators")
@@ -174,7 +174,7 @@ def _prepare_batch(notify: Callable[[str], None] | None) -> bool:
 
 #: What a caller is told before the time-domain kernel compiles.
 TIME_COMPILE_NOTICE = ("compiling the time-domain engine, first run only "
-                       "(~40 s of CPU)\u2026")
+                       "(a few minutes)\u2026")
 
 
 def time_kernel_cached() -> bool:
