@@ -40,7 +40,6 @@ from airsusp.engine.batch_integrator import (
     STEPS,
     begin,
     derivative,
-    derivative_inline,
     fill_samples,
     finish,
     mode_of,
@@ -123,11 +122,7 @@ def _lu_solve(lu, pivots, b):
 
 @njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _jacobian(problem, t, y, f0, mode, atol, jac, probe, fprobe):
-    """Forward-difference df/dy at (t, y); returns a status.
-
-    The derivative is inlined (:func:`derivative_inline`): a call would copy
-    the problem record (about 1 kB) at each of the n probes.
-    """
+    """Forward-difference df/dy at (t, y); returns a status."""
     n = y.shape[0]
     root_eps = 1.4901161193847656e-08
     for j in range(n):
@@ -136,7 +131,7 @@ def _jacobian(problem, t, y, f0, mode, atol, jac, probe, fprobe):
         delta = root_eps * max(abs(y[j]), 1e4 * atol[j])
         probe[j] = y[j] + delta
         delta = probe[j] - y[j]
-        status = derivative_inline(problem, t, probe, fprobe, mode)
+        status = derivative(problem, t, probe, fprobe, mode)
         if status != 0:
             return status
         for i in range(n):
@@ -191,8 +186,6 @@ def _newton(problem, t, y, h, Z, W, F, dW, weights, lu_real, pivots_real, lu_pai
     Returns (outcome, iterations, contraction rate, eta for the next step,
     status). ``eta`` carries the previous convergence rate so that a first
     iteration that is already small enough can stop (Hairer and Wanner).
-    The three stage derivatives are inlined (:func:`derivative_inline`): a
-    call would copy the problem record (about 1 kB) at each.
     """
     n = y.shape[0]
     m_real = _MU_REAL / h
@@ -208,7 +201,7 @@ def _newton(problem, t, y, h, Z, W, F, dW, weights, lu_real, pivots_real, lu_pai
         for s in range(3):
             for i in range(n):
                 stage[i] = y[i] + Z[s, i]
-            status = derivative_inline(problem, t + _C[s] * h, stage, F[s], mode)
+            status = derivative(problem, t + _C[s] * h, stage, F[s], mode)
             counters[EVALUATIONS] += 1
             if status != 0:
                 return _DIVERGED, k + 1, rate, eta, status
