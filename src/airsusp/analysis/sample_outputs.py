@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from airsusp.engine.specialise import for_model
 from airsusp.geometry import geometry_from_mapping
 from airsusp.models import get_model
 from airsusp.models import layout as L
@@ -142,8 +143,9 @@ def sample_axles(result, names: tuple[str, ...]) -> AxleSamples:
     values = np.empty((count, numbers.size))
     mass_flow = np.empty((count, spec.channel_count))
     p, heights, volumes, areas, extrapolate = spec.pack(params)
-    _axle_kernel(spec.code, states, p, heights, volumes, areas, extrapolate, diameters,
-                 inputs, pressures, numbers, rates, rates_out, values, mass_flow)
+    kernel = for_model(_axle_kernel, spec)  # the model's own copy
+    kernel(spec.code, states, p, heights, volumes, areas, extrapolate, diameters,
+           inputs, pressures, numbers, rates, rates_out, values, mass_flow)
     return AxleSamples(rates_out, {name: values[:, j] for j, name in enumerate(names)},
                        mass_flow)
 
@@ -198,9 +200,10 @@ def sample_outputs(result) -> tuple[np.ndarray, np.ndarray]:
     count = states.shape[0]
     acceleration = np.empty(count)
     mass_flow = np.empty(count)
-    _sample_kernel(spec.code, states, pack_parameters(params), *pack_geometry(params),
-                   np.ascontiguousarray(result.valve_diameter, dtype=float),
-                   np.ascontiguousarray(result.input_displacement, dtype=float),
-                   np.ascontiguousarray(result.input_velocity, dtype=float),
-                   spec.body_velocity_index, spec.pressure_index, acceleration, mass_flow)
+    kernel = for_model(_sample_kernel, spec)  # the model's own copy
+    kernel(spec.code, states, pack_parameters(params), *pack_geometry(params),
+           np.ascontiguousarray(result.valve_diameter, dtype=float),
+           np.ascontiguousarray(result.input_displacement, dtype=float),
+           np.ascontiguousarray(result.input_velocity, dtype=float),
+           spec.body_velocity_index, spec.pressure_index, acceleration, mass_flow)
     return acceleration, mass_flow

@@ -36,7 +36,7 @@ from dataclasses import dataclass, fields
 
 import numba
 import numpy as np
-from numba import njit, prange, types
+from numba import prange, types
 
 from airsusp.control import commanded_diameter
 from airsusp.engine import batch_steady as S
@@ -45,6 +45,7 @@ from airsusp.engine.batch_radau import advance_radau
 from airsusp.engine.cases import Case, SteadyOptions, SteadyState
 from airsusp.engine.chains import warm_start_chains
 from airsusp.engine.reference import input_scales, scales_from_terms, state_scale_terms
+from airsusp.engine.specialise import for_model
 from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.models.registry import MAX_PACKED, MAX_STATES, MAX_TRACKS, MODELS
 
@@ -457,33 +458,41 @@ def _array_types() -> tuple:
             types.complex128[:, ::1], f2, f2, types.int64[:, ::1], f2, f2)
 
 
-_COMPILED: list = []
+_COMPILED: dict[str, tuple] = {}
 
 
-def _compiled() -> tuple:
-    """The per-run solver and the parallel kernel, compiled (or loaded) on first use.
+def _compiled(model) -> tuple:
+    """The model's per-run solver and parallel kernel, compiled (or loaded) on first use.
 
+    Both are the model's own copies (:func:`airsusp.engine.specialise.for_model`).
     The kernel calls the solver through a first-class function pointer, so
     the parallel kernel does not link (and re-optimise and re-generate
     machine code for) the whole solver: both compile, and cache, separately.
     """
-    if not _COMPILED:
+    if model.name not in _COMPILED:
         # An empty kernel cache: compile the independent parts in parallel
         # processes first (about half the wall time on two cores).
         from airsusp.engine.warmup import warm_up
 
-        warm_up()
+        warm_up(model.name)
         arrays = _array_types()
         solve_signature = types.void(types.int64, types.int64, ADVANCE_TYPE, ADVANCE_TYPE,
                                      S.STEADY_STATE_TYPE, *arrays)
-        solve = njit(solve_signature, cache=True)(_solve_one)
+        solve = for_model(_solve_one, model, {"cache": True}, solve_signature)
         kernel_signature = types.void(types.int64[::1], types.int64[::1],
                                       types.FunctionType(solve_signature),
                                       ADVANCE_TYPE, ADVANCE_TYPE, S.STEADY_STATE_TYPE,
                                       *arrays)
-        kernel = njit(kernel_signature, parallel=True, cache=True, nogil=True)(_kernel)
-        _COMPILED.extend([solve, kernel])
-    return _COMPILED[0], _COMPILED[1]
+        kernel = for_model(_kernel, model, {"parallel": True, "cache": True, "nogil": True},
+                           kernel_signature)
+        _COMPILED[model.name] = (solve, kernel)
+    return _COMPILED[model.name]
+
+
+def model_functions(model) -> tuple:
+    """The model's copies of the steady-state search and the two integrators."""
+    return (for_model(advance, model), for_model(advance_radau, model),
+            for_model(S.steady_state_case, model))
 
 
 def _run_with_progress(run_kernel: Callable[[], None], result_ints: np.ndarray,
@@ -566,6 +575,12 @@ def solve_batch(cases: Sequence[Case], options: SteadyOptions | None = None,
     with_memory = [i for i, case in enumerate(cases) if valve_has_memory(case)]
     if with_memory:
         return _with_reference_runs(cases, with_memory, batch_options, progress)
+    models = list(dict.fromkeys(case.model.name for case in cases))
+    if len(models) > 1:
+        # A kernel is one model's own: one sub-batch per model.
+        return _merged(cases, [[i for i, case in enumerate(cases) if case.model.name == name]
+                               for name in models], batch_options, progress)
+    model = cases[0].model
     packed = _pack(cases, batch_options)
     count = len(cases)
     max_lines = packed.lines.shape[1]
@@ -578,7 +593,8 @@ def solve_batch(cases: Sequence[Case], options: SteadyOptions | None = None,
     seeds = np.zeros((count, S.SEED_SIZE))
     settings = batch_options.settings()
     starts, order = _schedule(cases, warm_start_chains(cases, batch_options.warm_start))
-    solve, kernel = _compiled()
+    solve, kernel = _compiled(model)
+    explicit, stiff, steady_state_function = model_functions(model)
     arrays = (*(getattr(packed, f.name) for f in fields(_Packed)), settings, response,
               forcing, final_state, result_floats, result_ints, violation, seeds)
     threads = numba.get_num_threads()
@@ -587,7 +603,7 @@ def solve_batch(cases: Sequence[Case], options: SteadyOptions | None = None,
         # numba's thread count and chunk size are per calling thread.
         numba.set_num_threads(threads)
         with numba.parallel_chunksize(1):
-            kernel(starts, order, solve, advance, advance_radau, S.steady_state_case, *arrays)
+            kernel(starts, order, solve, explicit, stiff, steady_state_function, *arrays)
 
     if progress is None:
         run_kernel()
@@ -631,25 +647,45 @@ def valve_has_memory(case: Case) -> bool:
 def _with_reference_runs(cases: list[Case], with_memory: list[int], options: BatchOptions,
                          progress: Callable[[int], None] | None) -> BatchRun:
     """Solve the runs with valve dynamics on the reference engine, the rest here."""
-    from airsusp.engine.reference import steady_state_reference
 
     memory = set(with_memory)
     rest = [i for i in range(len(cases)) if i not in memory]
-    compiled = solve_batch([cases[i] for i in rest], options, progress)
+    return _merged(cases, [rest, with_memory], options, progress,
+                   [solve_batch, _reference_runs])
+
+
+def _reference_runs(cases: list[Case], options: BatchOptions,
+                    progress: Callable[[int], None] | None) -> BatchRun:
+    """Steady states of runs on the reference engine, as a :class:`BatchRun`."""
+    from airsusp.engine.reference import steady_state_reference
+
+    states = []
+    for case in cases:
+        states.append(steady_state_reference(case, options))
+        if progress is not None:
+            progress(1)
+    count = len(cases)
+    return BatchRun(states, np.full(count, METHOD_REFERENCE, dtype=np.int64),
+                    np.zeros(count, dtype=np.int64), np.zeros(count))
+
+
+def _merged(cases: list[Case], subsets: list[list[int]], options: BatchOptions,
+            progress: Callable[[int], None] | None, solvers: list | None = None) -> BatchRun:
+    """Solve each subset of the cases (with its solver, default :func:`solve_batch`)
+    and put the runs back in the cases' order."""
     count = len(cases)
     states: list = [None] * count
     method = np.full(count, METHOD_REFERENCE, dtype=np.int64)
     evaluations = np.zeros(count, dtype=np.int64)
     radius = np.zeros(count)
-    for j, i in enumerate(rest):
-        states[i] = compiled.states[j]
-        method[i] = compiled.method[j]
-        evaluations[i] = compiled.evaluations[j]
-        radius[i] = compiled.spectral_radius[j]
-    for i in with_memory:
-        states[i] = steady_state_reference(cases[i], options)
-        if progress is not None:
-            progress(1)
+    for k, subset in enumerate(subsets):
+        solver = solve_batch if solvers is None else solvers[k]
+        run = solver([cases[i] for i in subset], options, progress)
+        for j, i in enumerate(subset):
+            states[i] = run.states[j]
+            method[i] = run.method[j]
+            evaluations[i] = run.evaluations[j]
+            radius[i] = run.spectral_radius[j]
     return BatchRun(states, method, evaluations, radius)
 
 

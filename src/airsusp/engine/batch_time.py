@@ -26,7 +26,7 @@ from dataclasses import dataclass, fields
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from airsusp.engine.batch_history import (
     STATUS_QUEUE_FULL,
@@ -37,6 +37,7 @@ from airsusp.engine.batch_history import (
 from airsusp.engine.batch_integrator import COUNTERS, EVALUATIONS, make_problem
 from airsusp.engine.cases import Case
 from airsusp.engine.reference import max_step_for, simulate_reference, state_scales
+from airsusp.engine.specialise import for_model
 from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.models.registry import MAX_CHANNELS, MAX_PACKED, MAX_STATES, MAX_TRACKS
 from airsusp.result import SimulationResult
@@ -201,26 +202,32 @@ def _kernel(models, laws, switching, n_states, velocity_index, pressure_index, p
                            diameters[i, :channels[i], :].T, commanded[i, :channels[i], :].T)
 
 
-_COMPILED: list = []
+_COMPILED: dict = {}
 
 
-def _compiled():
-    """The block kernel, compiled (or loaded from the cache) on first use."""
-    if not _COMPILED:
-        _COMPILED.append(njit(parallel=True, cache=True, nogil=True)(_kernel))
-    return _COMPILED[0]
+def _compiled(model):
+    """The model's block kernel (its own copy, :mod:`airsusp.engine.specialise`),
+    compiled (or loaded from the cache) on first use."""
+    if model.name not in _COMPILED:
+        _COMPILED[model.name] = for_model(_kernel, model,
+                                          {"parallel": True, "cache": True, "nogil": True})
+    return _COMPILED[model.name]
 
 
-def compile_kernel() -> None:
-    """Compile (or load from the cache) the block kernel, by one tiny run.
+def compile_kernel(model=None) -> None:
+    """Compile (or load from the cache) a model's block kernel, by one tiny run.
 
     The kernel takes the same argument types for every case (flat arrays of
-    fixed dtypes), so one short run of any case makes it ready for all.
+    fixed dtypes), so one short run of any case of the model makes it ready
+    for all of them. Default: the default model.
     """
     from airsusp.excitation import Sine
+    from airsusp.models.registry import DEFAULT_MODEL, get_model
     from airsusp.params import load_preset
 
-    case = Case(load_preset(), Sine(1.0), "direct")  # the default model
+    model = get_model(model or DEFAULT_MODEL)
+    case = Case(load_preset(model.default_preset or "paper-default"), Sine(1.0), "direct",
+                model=model)
     for _ in simulate_blocks([case], 0.01, 200.0):
         pass
 
@@ -278,7 +285,7 @@ def _launch(pool: ThreadPoolExecutor | None, cases: list[Case], starts: list, du
         numba.set_num_threads(threads)
         try:
             with numba.parallel_chunksize(1):
-                _compiled()(*arguments)
+                _compiled(cases[0].model)(*arguments)
         finally:
             numba.set_num_threads(previous)
 
@@ -402,12 +409,19 @@ def sample_times_for(duration: float, sample_rate: float) -> np.ndarray:
 
 
 def _blocks(cases: Iterable[Case], initial_states, size: int) -> Iterator[tuple[list, list]]:
-    """The cases and their start states in lists of ``size`` (the last may be shorter)."""
+    """The cases and their start states in lists of ``size`` (the last may be shorter).
+
+    A block is one model's (its kernel is the model's own): a case of
+    another model than the block's closes the block early.
+    """
     starts_iter = iter(initial_states) if initial_states is not None else None
     pending: list[Case] = []
     starts: list = []
     for case in cases:
         given = next(starts_iter) if starts_iter is not None else None
+        if pending and case.model.name != pending[0].model.name:
+            yield pending, starts
+            pending, starts = [], []
         pending.append(case)
         starts.append(start_state(case, given))
         if len(pending) == size:

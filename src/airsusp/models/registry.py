@@ -2,9 +2,9 @@
 
 An engine or an analysis never names a model: it reads the declaration
 (:class:`ModelSpec`) and, in compiled code, calls the model's functions
-through :mod:`airsusp.models.compiled`, which selects them by the declared
-``code``. A new model adds its module, one entry here and one branch in
-:mod:`airsusp.models.compiled`.
+through the hook templates of :mod:`airsusp.models.compiled`, which each
+kernel's copy for the model binds to them (:mod:`airsusp.engine.specialise`).
+A new model adds its module and one entry here.
 """
 
 from __future__ import annotations
