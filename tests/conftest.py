@@ -1,8 +1,6 @@
 """Shared fixtures, and the kernel cache filled before the first test."""
 
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -10,22 +8,18 @@ import pytest
 
 matplotlib.use("Agg")
 
-# The engine's large compiles, each in a process of its own: the
-# time-domain kernel and the batch engine's two warm-up parts
-# (airsusp.engine.warmup.PARTS), several minutes of CPU each from an empty
-# cache. Three processes on two cores: one after another, the parts would
-# take longer than the time-domain kernel beside them.
-_COMPILES = (
-    "from airsusp.engine import warmup; warmup.prepare('batch', kind='time')",
-    *(f"from airsusp.engine import warmup; warmup.compile_part({part!r})"
-      for part in ("steady", "integrators")),
-)
-
-
 def _whole_suite(config) -> bool:
     """Whether this run is the whole suite (``pytest``, ``pytest tests``)."""
     tests = Path(config.rootpath, "tests")
     return all(Path(arg.split("::")[0]).resolve() == tests for arg in config.args)
+
+
+def _all_cached() -> bool:
+    from airsusp.engine import warmup
+    from airsusp.models import MODELS
+
+    return all(warmup.kernels_cached(name) and warmup.time_kernel_cached(name)
+               for name in MODELS)
 
 
 def pytest_sessionstart(session):
@@ -33,27 +27,19 @@ def pytest_sessionstart(session):
 
     From an empty cache the first test needing a kernel would compile it
     alone, one kernel after another, while every other test waits (a fresh
-    clone, as CI runs it). Here the compiles run at once, on the two cores,
-    once per session (under pytest-xdist in the controller, before the
-    workers start); a warm cache costs one index read. A compile that fails
-    here is left to the first test that needs the kernel, as without this.
+    clone, as CI runs it). Here every model's parts compile at once, two at
+    a time on two cores, as ``airsusp compile`` does, once per session
+    (under pytest-xdist in the controller, before the workers start); a
+    warm cache costs one index read per kernel. A part that fails here is
+    left to the first test that needs it, as without this.
     """
     if os.environ.get("PYTEST_XDIST_WORKER") or not _whole_suite(session.config):
         return  # the controller has filled it; a few tests compile what they need
-    from airsusp.engine import warmup
-
-    if warmup.kernels_cached() and warmup.time_kernel_cached():
+    if _all_cached():
         return
-    # The children must import this very airsusp (the same sources, hence
-    # the same cache folder), and compile rather than start a warm-up.
-    environment = dict(os.environ, AIRSUSP_PARALLEL_COMPILE="0",
-                       PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
-    children = [subprocess.Popen([sys.executable, "-c", code], env=environment,
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-                for code in _COMPILES]
-    for child in children:
-        child.wait()
-    warmup.warm_up()  # loads the parts from the cache, and records that it ran
+    from airsusp.engine.prebuild import build_cache
+
+    build_cache()
 
 
 @pytest.fixture(scope="session")

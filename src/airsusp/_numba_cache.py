@@ -91,8 +91,17 @@ def _code_text(code: types.CodeType, docstring: str | None) -> list[bytes]:
         if isinstance(constant, types.CodeType):
             parts.extend(_code_text(constant, None))
         elif not (docstring is not None and constant is docstring):
-            parts.append(repr(constant).encode())
+            parts.append(_constant_text(constant).encode())
     return parts
+
+
+def _constant_text(value) -> str:
+    """repr of a constant, with sets sorted (string hashes differ between processes)."""
+    if isinstance(value, frozenset | set):
+        return "{" + ", ".join(sorted(_constant_text(item) for item in value)) + "}"
+    if isinstance(value, tuple):
+        return "(" + ", ".join(_constant_text(item) for item in value) + ")"
+    return _ADDRESS.sub("", repr(value))
 
 
 def _value_digest(value, names: list[str], module_depth: int = 0) -> str:
@@ -116,7 +125,7 @@ def _value_digest(value, names: list[str], module_depth: int = 0) -> str:
                               + np.ascontiguousarray(value).tobytes()).hexdigest()
     if isinstance(value, tuple):
         return repr(tuple(_value_digest(item, names, module_depth) for item in value))
-    return _ADDRESS.sub("", repr(value))
+    return _constant_text(value)
 
 
 def compiled_digest(function: types.FunctionType) -> str:

@@ -164,10 +164,11 @@ def test_help_has_no_raw_metavars_and_each_default_once(capsys, command):
 
 def test_tf_announces_a_first_compile_on_stderr(monkeypatch, capsys):
     from airsusp.engine import batch, warmup
+    from airsusp.models import get_model
 
-    batch._compiled()
-    monkeypatch.setattr(batch, "_COMPILED", [])  # as in a fresh process
-    monkeypatch.setattr(warmup, "kernels_cached", lambda: False)  # ... with a cold cache
+    batch._compiled(get_model("quarter1"))
+    monkeypatch.setattr(batch, "_COMPILED", {})  # as in a fresh process
+    monkeypatch.setattr(warmup, "kernels_cached", lambda model=None: False)  # ... a cold cache
     code, out, err = run_cli(["tf", "--freq", "1.3", "--json"], capsys)
     assert code == 0
     lines = err.splitlines()
