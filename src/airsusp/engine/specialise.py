@@ -20,6 +20,12 @@ which is what makes the rebinding work; a call through a module attribute
 (``module.function(...)``) would not be rebound, so the engine imports the
 compiled functions it calls by name. A hook left unbound fails to compile
 (:mod:`airsusp.models.compiled`), so a missed path cannot run a wrong model.
+
+Calls between the copies are typed by value (:func:`typed_by_value`): numba
+would otherwise compile a callee once more for each literal constant a
+caller passes it (``derivative(..., MODE_ZERO)`` beside
+``derivative(..., mode)``), twice or three times over for the largest
+functions of the engine; the code is the same, so are the bits.
 """
 
 from __future__ import annotations
@@ -27,13 +33,13 @@ from __future__ import annotations
 import types as pytypes
 from collections.abc import Callable
 
-from numba import njit
+from numba import njit, types
 from numba.core.dispatcher import Dispatcher
 
 from airsusp._numba_cache import MODEL_ATTRIBUTE
 from airsusp.models.compiled import HOOKS, model_bindings
 
-__all__ = ["MODEL_ATTRIBUTE", "for_model", "python_copy", "reaches_model"]
+__all__ = ["MODEL_ATTRIBUTE", "for_model", "python_copy", "reaches_model", "typed_by_value"]
 
 _HOOK_FUNCTIONS = {hook.py_func for hook in HOOKS}
 _reaches: dict[Callable, bool] = {}
@@ -70,6 +76,27 @@ def reaches_model(target) -> bool:
         _reaches[function] = False  # a recursive call graph ends here
         _reaches[function] = any(reaches_model(callee) for callee in _callees(function))
     return _reaches[function]
+
+
+def typed_by_value(dispatcher: Dispatcher) -> Dispatcher:
+    """Make calls from compiled code type ``dispatcher``'s arguments by value, not literal.
+
+    A caller passing the constant ``0`` where another passes an ``int64``
+    would compile a second version of the callee, for ``Literal[int](0)``.
+    (A function that needs a literal argument, to index a heterogeneous
+    tuple with it, fails to compile with this: none of the engine's does.)
+    """
+    if getattr(dispatcher, "_airsusp_by_value", False) or dispatcher.targetoptions.get("inline"):
+        return dispatcher
+    by_literal = dispatcher.get_call_template
+
+    def get_call_template(args, kws):
+        return by_literal(tuple(types.unliteral(a) for a in args),
+                          {k: types.unliteral(v) for k, v in kws.items()})
+
+    dispatcher.get_call_template = get_call_template
+    dispatcher._airsusp_by_value = True
+    return dispatcher
 
 
 def _options(target, options: dict | None) -> tuple[dict, list]:
@@ -120,7 +147,7 @@ def for_model(target, model, options: dict | None = None, signature=None) -> Dis
     if signature is not None:
         signatures = [signature]
     dispatcher = njit(signatures, **chosen)(copy) if signatures else njit(**chosen)(copy)
-    _copies[key] = dispatcher
+    _copies[key] = typed_by_value(dispatcher)
     return dispatcher
 
 
@@ -141,8 +168,9 @@ def python_copy(target, model) -> pytypes.FunctionType:
     else:
         for name in _names(function.__code__):
             callee = namespace.get(name)
-            if isinstance(callee, Dispatcher) and reaches_model(callee):
-                namespace[name] = for_model(callee, model)
+            if isinstance(callee, Dispatcher):
+                namespace[name] = (for_model(callee, model) if reaches_model(callee)
+                                   else typed_by_value(callee))
     copy = pytypes.FunctionType(function.__code__, namespace, function.__name__,
                                 function.__defaults__, function.__closure__)
     for attribute in ("__qualname__", "__module__", "__doc__", "__kwdefaults__"):
