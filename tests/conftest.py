@@ -22,6 +22,36 @@ _COMPILES = (
 )
 
 
+#: The default of a run that names no worker count: two pytest-xdist workers,
+#: each test file on one worker (module fixtures such as the dask cluster are
+#: built once).
+_DEFAULT_WORKERS, _DEFAULT_DIST = 2, "loadfile"
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_cmdline_main(config):
+    """``-n 2 --dist loadfile`` unless the command line chose otherwise.
+
+    A default here rather than in ``addopts``, so that ``pytest -n 0``,
+    ``pytest -n 4``, ``pytest --numprocesses=auto``, ``pytest --tx ...`` and
+    ``pytest -p no:xdist`` (or a machine without pytest-xdist) behave as
+    written, and ``--pdb``, which xdist refuses, runs in one process. It runs
+    before pytest-xdist's own ``pytest_cmdline_main`` (both ``tryfirst``; a
+    conftest registers after the plugin, so its hook is called first), which
+    turns ``numprocesses`` into the workers. Not in a worker: xdist clears
+    ``numprocesses`` there and calls this hook again.
+    """
+    if not config.pluginmanager.hasplugin("xdist") or hasattr(config, "workerinput"):
+        return
+    option = config.option
+    if (option.numprocesses is not None or option.tx or config.getoption("usepdb", False)
+            or config.getoption("trace", False) or getattr(option, "looponfail", False)):
+        return
+    option.numprocesses = _DEFAULT_WORKERS
+    if option.dist == "no":
+        option.dist = _DEFAULT_DIST
+
+
 def _whole_suite(config) -> bool:
     """Whether this run is the whole suite (``pytest``, ``pytest tests``)."""
     tests = Path(config.rootpath, "tests")

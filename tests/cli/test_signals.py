@@ -9,6 +9,9 @@ import time
 
 import pytest
 
+# Each test starts airsusp in a subprocess and signals it 2 s into a run.
+pytestmark = pytest.mark.slow
+
 SCRIPT = ("import sys, airsusp.cli; sys.stderr.write('ready\\n'); sys.stderr.flush(); "
           "airsusp.cli.main()")
 

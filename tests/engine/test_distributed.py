@@ -1,4 +1,7 @@
-"""The dask engine on a real LocalCluster: equal to in-process, robust to deaths, resumable."""
+"""The dask engine on a real LocalCluster: equal to in-process, robust to deaths, resumable.
+
+The tests on the cluster (and the one that kills a client process) are marked
+``slow``; ``pytest -m "not slow"`` keeps the address and store checks."""
 
 import os
 import signal
@@ -64,12 +67,14 @@ def _same(a, b):
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
 
 
+@pytest.mark.slow
 def test_distributed_equals_in_process_bit_for_bit(study, in_process, client, tmp_path):
     distributed = airsusp.sweep(study, client=client, store=tmp_path / "s.zarr")
     _same(in_process, distributed)
     assert distributed.attrs["engine"] == "dask"
 
 
+@pytest.mark.slow
 def test_dask_engine_by_name(client, paper):
     frequencies = [1.0, 1.3, 2.0]
     with client.as_current():
@@ -80,6 +85,7 @@ def test_dask_engine_by_name(client, paper):
     np.testing.assert_array_equal(by_dask.values, by_batch.values)
 
 
+@pytest.mark.slow
 def test_a_half_car_case_keeps_its_tracks_and_output_on_dask(client):
     # A pitch input (rear track in anti-phase) and the pitch response: shipped
     # to the worker with the case, not replaced by a rig's heave and bounce.
@@ -102,6 +108,7 @@ def test_a_half_car_case_keeps_its_tracks_and_output_on_dask(client):
     assert not np.allclose(heave.transmissibility, in_process[0].transmissibility)
 
 
+@pytest.mark.slow
 def test_a_killed_worker_loses_no_chunk(study, in_process, client, tmp_path):
     runner = DaskRunner(client, store=tmp_path / "k.zarr", key=store_key([study]),
                         chunk_size=3)
@@ -130,6 +137,7 @@ def test_a_killed_worker_loses_no_chunk(study, in_process, client, tmp_path):
     assert np.array_equal(np.sort(indices), np.arange(indices.size))  # none lost, none twice
 
 
+@pytest.mark.slow
 def test_failed_runs_are_recorded_and_the_rest_finish(client, paper, tmp_path):
     # 0.2 m at the resonance with little damping bottoms the spring out (V <= 0).
     study = airsusp.Study("fails", axes=(airsusp.SweepAxis("damping", (40e3, 500.0)),),
@@ -144,6 +152,7 @@ def test_failed_runs_are_recorded_and_the_rest_finish(client, paper, tmp_path):
     assert np.isnan(result["H"].sel(damping=500.0).values).sum() == len(failed)
 
 
+@pytest.mark.slow
 def test_store_of_another_study_is_refused(study, client, tmp_path):
     airsusp.sweep(study, client=client, store=tmp_path / "x.zarr")
     other = study.with_points(4)
@@ -153,6 +162,7 @@ def test_store_of_another_study_is_refused(study, client, tmp_path):
         airsusp.sweep(study, client=client, store=tmp_path / "x.zarr")
 
 
+@pytest.mark.slow
 def test_client_killed_then_resume_recomputes_only_missing_chunks(study, in_process, tmp_path,
                                                                    capsys):
     toml = tmp_path / "dask_small.toml"
@@ -185,7 +195,9 @@ def test_client_killed_then_resume_recomputes_only_missing_chunks(study, in_proc
         np.testing.assert_array_equal(saved["dask_small"].values, in_process["H"].values)
 
 
-@pytest.mark.parametrize("address", ["tcp://127.0.0.1:9", "not-an-address"])
+@pytest.mark.parametrize("address", [
+    # Connecting to a closed port retries until the connect timeout (about 12 s).
+    pytest.param("tcp://127.0.0.1:9", marks=pytest.mark.slow), "not-an-address"])
 def test_unreachable_scheduler_is_one_line_exit_2(address, capsys):
     start = time.monotonic()
     code, out, err = run_cli(["sweep", "fig4_stiffness", "--scheduler", address, "--points",
@@ -254,6 +266,7 @@ valves = [0.01]
 """
 
 
+@pytest.mark.slow
 def test_road_study_on_the_cluster_equals_in_process(client, tmp_path):
     path = tmp_path / "roads.toml"
     path.write_text(ROAD_TOML)

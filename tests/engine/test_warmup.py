@@ -11,6 +11,7 @@ import pytest
 from airsusp.engine import warmup
 
 
+@pytest.mark.slow  # each part a process: minutes of compile from an empty cache
 def test_each_part_runs_as_its_own_process():
     # With the kernel cache of this test session warm, a part loads rather
     # than compiles; the module must work as ``python -m``.
