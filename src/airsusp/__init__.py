@@ -28,7 +28,13 @@ if TYPE_CHECKING:
     from airsusp.analysis.spring_rate import spring_rate, spring_rate_from_parameters
     from airsusp.control import CONTROLLERS, get_controller
     from airsusp.engine.cases import Case, SteadyOptions, SteadyState
-    from airsusp.errors import AirsuspError, ParameterError, PhysicalRangeError
+    from airsusp.errors import (
+        AirsuspError,
+        ArgumentTypeError,
+        ChatteringError,
+        ParameterError,
+        PhysicalRangeError,
+    )
     from airsusp.excitation import Multisine, Sampled, Sine
     from airsusp.geometry import AffineGeometry, TabulatedGeometry
     from airsusp.models import MODELS, get_model
@@ -37,15 +43,19 @@ if TYPE_CHECKING:
     from airsusp.roads import bump_road, iso8608_profile, iso8608_psd, parse_road, step_road
     from airsusp.simulation import simulate
     from airsusp.studies import RoadStudy, Study, SweepAxis, load_study, run_studies, sweep
+    from airsusp.vehicle_params import HalfCarParameters
 
 __version__ = "0.1.0"
 
 __all__ = [
     "AffineGeometry",
     "AirsuspError",
+    "ArgumentTypeError",
     "CONTROLLERS",
     "Case",
+    "ChatteringError",
     "ComfortMetrics",
+    "HalfCarParameters",
     "MODELS",
     "Multisine",
     "ParameterError",
