@@ -12,6 +12,7 @@ from airsusp.engine import warmup
 from airsusp.models import get_model
 
 
+@pytest.mark.slow  # each part a process: minutes of compile from an empty cache
 def test_each_part_runs_as_its_own_process():
     # With the kernel cache of this test session warm, a part loads rather
     # than compiles; the module must work as ``python -m``, with a model.
