@@ -153,7 +153,7 @@ def _forced_unstable(forced_radius: Sequence[float] | None, i: int) -> bool:
 
 
 def _each_point(work: Callable[[int], SteadyState | None], points: Sequence[int],
-                engine: object) -> dict[int, SteadyState | None]:
+                engine: object, cases: Sequence[Case] = ()) -> dict[int, SteadyState | None]:
     """``work(i)`` for every point, one point per thread of the compiled engine.
 
     The kernels release the GIL; each worker runs its kernels on one
@@ -169,7 +169,9 @@ def _each_point(work: Callable[[int], SteadyState | None], points: Sequence[int]
 
         threads = min(numba.get_num_threads(), len(points))
         if threads > 1:
-            compile_kernel()  # compiled (or loaded) once, before the threads share it
+            # compiled (or loaded) once per model, before the threads share it
+            for model in dict.fromkeys(cases[i].model.name for i in points) if cases else [None]:
+                compile_kernel(model)
             if numba.threading_layer() == "workqueue":
                 threads = 1  # not safe for kernels launched from several threads at once
     if threads <= 1:
@@ -236,7 +238,7 @@ def decide_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState]
         return _orbit_state(cases[i], out[i], engine, k, multiples=checks[i],
                             settle_periods=2 * k, rounds=1)
 
-    for i, found in _each_point(check, sorted(checks), engine).items():
+    for i, found in _each_point(check, sorted(checks), engine, cases).items():
         if found is not None:
             out[i] = found
     return out
@@ -303,7 +305,7 @@ def resolve_period_multiples(cases: Sequence[Case], states: Sequence[SteadyState
         return _orbit_state(cases[i], states[i], engine, max_multiple, skip=skip)
 
     open_points = [i for i, state in enumerate(states) if state.period_multiple is None]
-    for i, found in _each_point(resolve, open_points, engine).items():
+    for i, found in _each_point(resolve, open_points, engine, cases).items():
         if found is not None:
             out[i] = found
     return out

@@ -187,7 +187,7 @@ def atlas_command(
     phases = _Phases(quiet)
     start = time.perf_counter()
     try:
-        prepare("batch", notify=phases.notice)
+        prepare("batch", notify=phases.notice, model=model)
         dataset = atlas(params, x_axis, y_axis, controller, model, base_frequency,
                         base_amplitude, bifurcation, level, options, progress=phases)
     finally:

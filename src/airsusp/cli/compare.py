@@ -366,7 +366,8 @@ def compare_command(
                              _valves(valves), start_s, rate, tolerance, limit)
     folder = ResultsFolder(out, overwrite=overwrite)
     folder.check()
-    prepare_engine(engine, kind="time", quiet=quiet)  # a first compile: notice, own phase
+    # a first compile (the model's kernels): notice, own phase
+    prepare_engine(engine, kind="time", quiet=quiet, model=model)
     with tqdm(total=study.runs, file=sys.stderr, disable=quiet, unit="run",
               dynamic_ncols=True, desc="compare", mininterval=0.2) as bar:
         dataset = run_road_study(study, engine, progress=bar.update)

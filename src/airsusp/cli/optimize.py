@@ -124,7 +124,7 @@ def optimize_command(
         get_model(model or "quarter1")  # a named error before a first compile
 
         with RunProgress() as phase:
-            prepare(engine, notify=phase.notice)
+            prepare(engine, notify=phase.notice, model=model or "quarter1")
     bar = None
     if sys.stderr.isatty():
         from tqdm import tqdm

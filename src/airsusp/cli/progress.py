@@ -104,7 +104,8 @@ class RunProgress:
         self.close()
 
 
-def prepare_engine(engine: str | None, kind: str = "steady", quiet: bool = False) -> float:
+def prepare_engine(engine: str | None, kind: str = "steady", quiet: bool = False,
+                   model=None) -> float:
     """Compile or load an engine's kernels before the runs, saying so on stderr.
 
     :func:`airsusp.engine.warmup.prepare` in a compile phase of its own
@@ -113,4 +114,4 @@ def prepare_engine(engine: str | None, kind: str = "steady", quiet: bool = False
     from airsusp.engine.warmup import prepare
 
     with RunProgress(quiet=quiet) as phase:
-        return prepare(engine, notify=phase.notice, kind=kind)
+        return prepare(engine, notify=phase.notice, kind=kind, model=model)

@@ -99,7 +99,7 @@ def simulate_command(
         excitation = parse_road(road, speed_m_s, duration_s, seed=seed_n)
     else:
         excitation = build_excitation(input_kind, frequency_hz, amplitude_m)
-    prepare_engine(engine, kind="time")  # a first compile: its notice, then the run
+    prepare_engine(engine, kind="time", model=spec)  # a first compile: notice, then the run
     result = simulate(params, excitation, duration_s, controller=controller, model=model,
                       sample_rate=rate, engine=engine, tracks=tracks)
     dataset = result.to_dataset()

@@ -116,7 +116,7 @@ def run_road_and_write(study, out: Path, engine: str | None, quiet: bool,
     start = time.perf_counter()
     with cluster.distributed_engine([study], out, *cluster_options) as runner:
         if runner is None:  # in-process: a first compile gets its notice and phase
-            prepare_engine(engine, kind="time", quiet=quiet)
+            prepare_engine(engine, kind="time", quiet=quiet, model=getattr(study, "model", None))
         with tqdm(total=study.runs, file=sys.stderr, disable=quiet, unit="run",
                   dynamic_ncols=True, desc=study.name, mininterval=0.5) as bar:
             dataset = run_road_study(study, engine, progress=bar.update, runner=runner)

@@ -158,11 +158,11 @@ def tf_command(
     law = get_controller(controller)  # named errors before a first compile, not after it
 
     with RunProgress() as phase:  # a first compile: a notice and its own phase on stderr
-        compile_time = prepare(engine, notify=phase.notice)
+        compile_time = prepare(engine, notify=phase.notice, model=spec)
         if method == "stepped" and floquet is not False and law.switching:
             # The period decision shoots on the time-domain kernel: its first
             # compile announced here, not a silent wait inside the sweep.
-            compile_time += prepare(engine, notify=phase.notice, kind="time")
+            compile_time += prepare(engine, notify=phase.notice, kind="time", model=spec)
     start = time.perf_counter()
     # Plain arrays: xarray is imported only for --out .nc and --plot.
     response = frequency_response_values(params, frequency, controller=controller,

@@ -239,7 +239,7 @@ def _warm_plugin():
         def setup(self, worker) -> None:  # noqa: D401 - dask's hook
             from airsusp.engine.warmup import PARTS, compile_part
 
-            for part in PARTS:
+            for part in PARTS:  # the default model's; another's load with its first chunk
                 compile_part(part)
 
     return AirsuspWarmUp()

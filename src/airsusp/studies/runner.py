@@ -215,7 +215,10 @@ def run_studies(studies: Sequence[Study], engine: str | Callable | None = None,
         all_cases.extend(multisine)
         slices.append((start, middle, len(all_cases)))
     # A configured engine (a DaskRunner) compiles on its workers.
-    compile_time = prepare(engine, notify) if engine is None or isinstance(engine, str) else 0.0
+    compile_time = 0.0
+    if engine is None or isinstance(engine, str):
+        for model in dict.fromkeys(case.model.name for case in all_cases):
+            compile_time += prepare(engine, notify, model=model)
     if progress is not None:
         progress(0)
     start = time.perf_counter()
