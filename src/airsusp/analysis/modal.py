@@ -9,7 +9,17 @@ for input phasors ``U`` (one per road track). The modes are the eigenvalues
 of A: a complex pair ``lambda = -zeta w_n +- i w_n sqrt(1 - zeta^2)`` per
 oscillatory mode (natural frequency ``w_n = |lambda|``, damping ratio
 ``zeta = -Re lambda / |lambda|``), real eigenvalues for relaxations
-(time constant ``-1 / lambda``) and zeros for conserved quantities. A mode
+(time constant ``-1 / lambda``) and zeros for conserved quantities. The
+zeros are set apart first, from the structure: their number is the rank
+deficiency of A (the dimension of its null space, one per conserved
+quantity, e.g. a closed air circuit's mass), the rank taken of A balanced by
+a diagonal similarity (:func:`scipy.linalg.matrix_balance`: the same
+eigenvalues, rows and columns of like size whatever the states' units) with
+the tolerance ``1e-9 ||A_bal||_2``; that many eigenvalues of least modulus,
+and any below ``1e-9 ||A_bal||_2`` [1/s], are zeros. Only the others are
+split into real ones and complex pairs: a multiple zero eigenvalue comes out
+of LAPACK as a cluster of size ~1e-14 ||A_bal||, often a complex pair, that
+would otherwise pass for an oscillatory mode of ~0 Hz. A mode
 is named by the mechanical coordinate holding most of its kinetic energy
 ``I_j |q_j|^2`` (:attr:`LinearSystem.coordinate_labels`), each coordinate
 naming one mode (an assignment maximising the summed shares: near a
@@ -34,10 +44,11 @@ from airsusp.params import parameters_to_mapping
 __all__ = ["Mode", "linear_comfort", "linear_output_response", "modal_analysis",
            "model_linear_system", "relaxation_times", "state_space_response"]
 
-# |Im lambda| / |lambda| below which an eigenvalue counts as real (a relaxation).
+# |Im lambda| / |lambda| below which a non-zero eigenvalue counts as real (a relaxation).
 _REAL_TOLERANCE = 1e-9
-# |lambda| below which an eigenvalue counts as zero [1/s] relative to the largest.
-_ZERO_TOLERANCE = 1e-10
+# Singular values of the balanced A, and |lambda| [1/s], below this times its
+# 2-norm count as zero (module docstring).
+_ZERO_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -107,9 +118,34 @@ def state_space_response(system: LinearSystem, frequency: np.ndarray,
     return {name: outputs[i] for i, name in enumerate(system.output_names)}
 
 
-def _eigen(system: LinearSystem) -> tuple[np.ndarray, np.ndarray]:
-    values, vectors = np.linalg.eig(system.a)
-    return values, vectors
+def _eigen(system: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Eigenvalues [1/s] and eigenvectors of A, which are zero, and how many A conserves.
+
+    Returns
+    -------
+    values : ndarray of complex, shape (n,)
+        The eigenvalues lambda of A [1/s].
+    vectors : ndarray of complex, shape (n, n)
+        The eigenvectors (columns; each state in its unit, arbitrary scale).
+    zero : ndarray of bool, shape (n,)
+        Which eigenvalues are zero: the ``conserved`` of least modulus and
+        any with |lambda| <= 1e-9 ||A_bal||_2 (module docstring).
+    conserved : int
+        Rank deficiency of A, n - rank(A_bal) at the tolerance
+        1e-9 ||A_bal||_2: the number of conserved quantities [-].
+    """
+    from scipy.linalg import matrix_balance
+
+    a = np.asarray(system.a, dtype=float)
+    values, vectors = np.linalg.eig(a)
+    if not a.size:
+        return values, vectors, np.zeros(0, dtype=bool), 0
+    balanced, _ = matrix_balance(a, permute=False, separate=True)
+    tolerance = _ZERO_TOLERANCE * np.linalg.norm(balanced, 2)
+    conserved = a.shape[0] - int(np.linalg.matrix_rank(balanced, tol=tolerance))
+    zero = np.abs(values) <= tolerance
+    zero[np.argsort(np.abs(values), kind="stable")[:conserved]] = True
+    return values, vectors, zero, conserved
 
 
 def modal_analysis(system: LinearSystem) -> list[Mode]:
@@ -123,15 +159,16 @@ def modal_analysis(system: LinearSystem) -> list[Mode]:
     Returns
     -------
     list of Mode
-        One per complex-conjugate eigenvalue pair (the one with Im > 0).
+        One per complex-conjugate eigenvalue pair (the one with Im > 0),
+        the zero eigenvalues (conserved quantities, module docstring) left
+        out before the pairs are told from the real ones.
     """
-    values, vectors = _eigen(system)
+    values, vectors, zero, _ = _eigen(system)
     indices = system.coordinate_indices()
     inertias = np.asarray(system.coordinate_inertias)
     found = []
-    for value, vector in zip(values, vectors.T, strict=True):
-        size = abs(value)
-        if size == 0 or value.imag <= _REAL_TOLERANCE * size:
+    for value, vector, is_zero in zip(values, vectors.T, zero, strict=True):
+        if is_zero or value.imag <= _REAL_TOLERANCE * abs(value):
             continue
         q = vector[indices]
         energy = inertias * np.abs(q) ** 2
@@ -184,15 +221,16 @@ def relaxation_times(system: LinearSystem) -> tuple[np.ndarray, int]:
     times : ndarray
         -1 / lambda of each real, non-zero eigenvalue [s], ascending.
     zeros : int
-        Number of zero eigenvalues (conserved quantities, e.g. a closed
-        circuit's air mass) [-].
+        Number of zero eigenvalues: the rank deficiency of A (balanced, at
+        the tolerance 1e-9 ||A_bal||_2; module docstring), one per conserved
+        quantity (e.g. a closed circuit's air mass) [-]. Counted from the
+        structure, not from how LAPACK happens to round the multiple zero.
     """
-    values, _ = _eigen(system)
-    scale = np.max(np.abs(values)) if values.size else 1.0
-    real = [v.real for v in values if abs(v.imag) <= _REAL_TOLERANCE * max(abs(v), 1e-300)]
-    zeros = sum(1 for v in real if abs(v) <= _ZERO_TOLERANCE * scale)
-    times = np.sort([-1.0 / v for v in real if abs(v) > _ZERO_TOLERANCE * scale])
-    return times, zeros
+    values, _, zero, conserved = _eigen(system)
+    real = [v.real for v, is_zero in zip(values, zero, strict=True)
+            if not is_zero and abs(v.imag) <= _REAL_TOLERANCE * abs(v)]
+    times = np.sort([-1.0 / v for v in real])
+    return times, conserved
 
 
 def model_linear_system(params, model, conductance: float | None = None) -> LinearSystem:

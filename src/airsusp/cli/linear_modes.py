@@ -40,8 +40,10 @@ def modes_payload(system) -> dict:
     -------
     dict
         ``modes`` (label, frequency_hz, damped_frequency_hz, damping_ratio,
-        shape as {coordinate: [re, im]}, energy_shares), ``relaxation_times_s``,
-        ``conserved`` and ``conductances_kg_per_s_pa`` (null: wide open).
+        shape as {coordinate: [re, im]}, energy_shares), ``relaxation_times_s``
+        [s], ``conserved`` (the zero eigenvalues: the rank deficiency of A,
+        :func:`~airsusp.analysis.modal.relaxation_times`) [-] and
+        ``conductances_kg_per_s_pa`` (null: wide open).
     """
     from airsusp.analysis.modal import modal_analysis, relaxation_times
 
