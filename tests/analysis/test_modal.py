@@ -1,5 +1,6 @@
 """Modes and responses of a linear state space, against a mass-spring-damper's closed form."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -56,3 +57,79 @@ def test_real_eigenvalues_are_relaxations_and_zeros():
     assert zeros == 0
     assert relaxation_times(_oscillator(extra_relaxation=0.0))[1] == 1
     assert len(modal_analysis(_oscillator(extra_relaxation=4.0))) == 1
+
+
+def test_a_zero_pair_is_two_conserved_quantities_not_a_mode():
+    """A double zero that LAPACK returns as a tiny complex pair: zeros, set apart first."""
+    base = _oscillator()
+    tiny = 1e-13 * np.linalg.norm(base.a, 2)  # [1/s]: eigenvalues +-i tiny
+    pair = np.array([[0.0, tiny], [-tiny, 0.0]])
+    a = np.block([[base.a, np.zeros((2, 2))], [np.zeros((2, 2)), pair]])
+    c = np.hstack([base.c, np.zeros((1, 2))])
+    system = dataclasses.replace(base, state_names=("x", "v", "p1", "p2"),
+                                 state_units=("m", "m/s", "Pa", "Pa"), a=a,
+                                 b_displacement=np.vstack([base.b_displacement, [[0.0], [0.0]]]),
+                                 b_velocity=np.vstack([base.b_velocity, [[0.0], [0.0]]]), c=c)
+    assert np.abs(np.linalg.eigvals(a).imag).max() > 0  # the pair the old split kept
+    (mode,) = modal_analysis(system)
+    assert mode.frequency == pytest.approx(modal_analysis(base)[0].frequency, rel=1e-12)
+    times, zeros = relaxation_times(system)
+    assert zeros == 2 and times.size == 0
+
+
+#: Half-car configurations and their conserved air masses (zero modes).
+_HALFCAR_CASES = {"separate circuits": ({}, None, 2), "valves closed": ({}, 0.0, 4),
+                  "valves wide open": ({}, float("inf"), 2),
+                  "interconnected": ({"interconnect_diameter": 0.01}, None, 1),
+                  "no mechanical springs": ({"interconnect_diameter": 0.01,
+                                             "spring_stiffness": 0.0}, None, 2)}
+
+
+def _halfcar_system(case: str) -> tuple[LinearSystem, int]:
+    from airsusp.models.halfcar_linear import halfcar_linear_system
+    from airsusp.params import load_preset
+
+    changes, conductance, zeros = _HALFCAR_CASES[case]
+    car = load_preset("halfcar-passenger-car").replace(**changes)
+    return halfcar_linear_system(car, conductance), zeros
+
+
+def _summary(system: LinearSystem):
+    modes = modal_analysis(system)
+    times, zeros = relaxation_times(system)
+    return ([m.label for m in modes], np.array([m.frequency for m in modes]),
+            np.array([m.damping_ratio for m in modes]), times, zeros)
+
+
+@pytest.mark.parametrize("case", list(_HALFCAR_CASES))
+def test_zero_count_and_modes_survive_a_relative_perturbation_of_a(case):
+    """A + 1e-14 relative perturbation, random directions, 5 seeds: nothing moves.
+
+    Two senses of "relative": each entry by 1e-14 of itself (a rounding of
+    the parameters), and a dense perturbation of norm 1e-14 ||A_bal||_2 in
+    the balanced coordinates the eigensolver works in (A_bal = S^-1 A S,
+    scipy.linalg.matrix_balance). A dense perturbation of 1e-14 ||A||_2 in
+    the raw SI units is not one: ||A|| ~ 3e6 is set by the Pa/m entries, so
+    it puts ~3e-8 on entries of ~1e-5 and moves the modes by ~1e-4 itself.
+    """
+    from scipy.linalg import matrix_balance
+
+    system, expected_zeros = _halfcar_system(case)
+    labels, frequencies, damping, times, zeros = _summary(system)
+    assert zeros == expected_zeros
+    _, (scale, _) = matrix_balance(system.a, permute=False, separate=True)
+    balanced = system.a / scale[:, None] * scale[None, :]
+    for seed in range(5):
+        rng = np.random.default_rng(seed)
+        entrywise = system.a * (1.0 + 1e-14 * rng.standard_normal(system.a.shape))
+        direction = rng.standard_normal(system.a.shape)
+        direction *= 1e-14 * np.linalg.norm(balanced, 2) / np.linalg.norm(direction, 2)
+        dense = system.a + scale[:, None] * direction / scale[None, :]
+        for a in (entrywise, dense):
+            new_labels, new_frequencies, new_damping, new_times, new_zeros = _summary(
+                dataclasses.replace(system, a=a))
+            assert new_zeros == zeros, (seed, new_zeros)
+            assert new_labels == labels, (seed, new_labels)
+            np.testing.assert_allclose(new_frequencies, frequencies, rtol=1e-9)
+            np.testing.assert_allclose(new_damping, damping, rtol=1e-9)
+            np.testing.assert_allclose(new_times, times, rtol=1e-9)

@@ -1,6 +1,8 @@
 """The linearised half car against closed forms: quarter cars, the pneumatic network's limits."""
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +14,7 @@ from airsusp.analysis.linear import (
 )
 from airsusp.analysis.modal import modal_analysis, relaxation_times, state_space_response
 from airsusp.errors import ParameterError
+from airsusp.models import MODELS
 from airsusp.models.halfcar_linear import (
     air_stiffness_matrix,
     axle_input_weights,
@@ -24,6 +27,7 @@ from airsusp.models.quarter2 import quarter2_linear_response
 from airsusp.params import load_preset
 from airsusp.vehicle_params import HalfCarParameters
 
+FIGURES = Path(__file__).resolve().parents[2] / "docs" / "figures"
 FREQUENCIES = np.array([0.3, 0.9, 1.25, 2.0, 5.0, 11.0, 25.0])
 
 
@@ -203,6 +207,39 @@ def test_air_mass_of_each_closed_circuit_is_a_zero_mode(car, symmetric):
     # of an interconnected car meets no stiffness at all: a second zero.
     bare = car.replace(interconnect_diameter=0.01, spring_stiffness=0.0)
     assert relaxation_times(halfcar_linear_system(bare))[1] == 2
+
+
+def test_zero_modes_are_the_declared_invariants(car):
+    """Separate circuits: the rank deficiency of A is the declaration's conserved air masses."""
+    system = halfcar_linear_system(car)
+    assert car.interconnect_diameter == 0
+    _, zeros = relaxation_times(system)
+    assert zeros == len(MODELS["halfcar"].invariants) == 2  # air_mass_front, air_mass_rear
+    assert zeros == system.state_count - np.linalg.matrix_rank(system.a)
+    # Not one of them passes for a mode of ~0 Hz: the four mechanical modes only.
+    assert sorted(m.label for m in modal_analysis(system)) == sorted(
+        ["bounce", "pitch", "front wheel hop", "rear wheel hop"])
+
+
+def test_modes_without_interconnect_are_the_committed_figure(car):
+    """Bounce and pitch at d = 0: the regression reference docs/figures/halfcar_interconnect.json.
+
+    The figure's first row (interconnect_diameter_m 0): bounce 1.00567 Hz,
+    zeta 0.1867; pitch 1.30877 Hz, zeta 0.3635.
+    """
+    reference = json.loads((FIGURES / "halfcar_interconnect.json").read_text())["rows"][0]
+    assert reference["interconnect_diameter_m"] == 0.0
+    found = modal_analysis(halfcar_linear_system(car.replace(interconnect_diameter=0.0)))
+    labels = [m.label for m in found]
+    assert len(set(labels)) == len(labels) == 4, labels  # no ~0 Hz mode taking a name
+    modes = {m.label: m for m in found}
+    for label in ("bounce", "pitch"):
+        assert modes[label].frequency == pytest.approx(reference[f"{label}_frequency_hz"],
+                                                       rel=1e-9), label
+        assert modes[label].damping_ratio == pytest.approx(
+            reference[f"{label}_damping_ratio"], rel=1e-9), label
+    assert modes["pitch"].frequency == pytest.approx(1.309, abs=5e-4)
+    assert modes["pitch"].damping_ratio == pytest.approx(0.363, abs=5e-4)
 
 
 def test_conductances_default_to_the_small_signal_slopes(car):
