@@ -7,6 +7,10 @@ Two kinds of failure matter to a user:
 * :class:`PhysicalRangeError` - a simulation left the physical range
   (volume, area or pressure <= 0, or a non-finite state). The message names
   the time and the state at which it happened.
+
+A legal value that is probably a mistake (``pressure = 6e6``, a 0.8 m
+valve) is not an error: it gives an :class:`ImplausibleParameterWarning`
+(:mod:`airsusp.plausibility`).
 """
 
 from __future__ import annotations
@@ -14,8 +18,8 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
-__all__ = ["AirsuspError", "ArgumentTypeError", "ChatteringError", "ParameterError",
-           "PhysicalRangeError", "did_you_mean", "require_type", "unknown_name"]
+__all__ = ["AirsuspError", "ArgumentTypeError", "ChatteringError", "ImplausibleParameterWarning",
+           "ParameterError", "PhysicalRangeError", "did_you_mean", "require_type", "unknown_name"]
 
 
 class AirsuspError(Exception):
@@ -40,6 +44,16 @@ class ParameterError(AirsuspError, ValueError):
         self.value = value
         self.allowed = allowed
         super().__init__(f"invalid {name} = {value!r}: allowed {allowed}")
+
+
+class ImplausibleParameterWarning(UserWarning):
+    """A legal parameter value outside its typical range, most often a unit slip.
+
+    Issued when a parameter set is built (:mod:`airsusp.plausibility`,
+    docs/parameters.md "Typical ranges"); the message names the value in
+    practical units, what it probably meant and the typical range. Silence
+    it with ``warnings.simplefilter("ignore", ImplausibleParameterWarning)``.
+    """
 
 
 class ArgumentTypeError(ParameterError, TypeError):

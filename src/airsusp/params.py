@@ -29,7 +29,7 @@ from airsusp.geometry import (
     geometry_from_mapping,
     parse_finite,
 )
-from airsusp.physics.constants import GAS_CONSTANT_AIR
+from airsusp.physics.constants import ATMOSPHERIC_PRESSURE, GAS_CONSTANT_AIR
 from airsusp.tomlfile import read_toml
 
 __all__ = [
@@ -83,6 +83,25 @@ def _number(name: str, value: Any) -> float:
     return finite_number(name, value)
 
 
+def pressure_allowed(pressure: float) -> str:
+    """The allowed range of a static absolute pressure, with a hint at the unit slip.
+
+    ``6`` reads as bar, ``500`` as kPa, ``0.9e5`` as a gauge pressure.
+    """
+    allowed = (f"> P_atm = {ATMOSPHERIC_PRESSURE:g} [Pa] (absolute: a loaded air spring "
+               "is above atmospheric")
+    if 0 < pressure < 100:
+        hint = f"; SI units: {pressure:g} bar is {pressure * 1e5:g} Pa"
+    elif 100 <= pressure < 1e4:
+        hint = f"; SI units: {pressure:g} kPa is {pressure * 1e3:g} Pa"
+    elif pressure > 0:
+        hint = (f"; a gauge pressure of {pressure:g} Pa is {pressure + ATMOSPHERIC_PRESSURE:g} "
+                "Pa absolute")
+    else:
+        hint = ""
+    return allowed + hint + ")"
+
+
 @dataclass(frozen=True)
 class Parameters:
     """A complete, validated parameter set of the quarter-vehicle model, SI units.
@@ -98,7 +117,8 @@ class Parameters:
     damping : float
         Viscous damping c [N s/m], >= 0.
     pressure : float
-        Static absolute air-spring pressure P_sp,e [Pa], > 0.
+        Static absolute air-spring pressure P_sp,e [Pa], > P_atm = 101325 Pa
+        (a loaded air spring is above atmospheric).
     polytropic_index : float
         Process index n [-], 1 <= n <= 1.4 (1 isothermal, 1.4 adiabatic).
     valve_diameter : float
@@ -179,7 +199,7 @@ class Parameters:
             ("mass", self.mass > 0, "> 0 [kg]"),
             ("spring_stiffness", self.spring_stiffness >= 0, ">= 0 [N/m]"),
             ("damping", self.damping >= 0, ">= 0 [N s/m]"),
-            ("pressure", self.pressure > 0, "> 0 [Pa] (absolute)"),
+            ("pressure", self.pressure > ATMOSPHERIC_PRESSURE, pressure_allowed(self.pressure)),
             ("polytropic_index", 1.0 <= self.polytropic_index <= 1.4, "1 <= n <= 1.4 [-]"),
             ("valve_diameter", self.valve_diameter >= 0, ">= 0 [m]"),
             ("valve_d_min", self.valve_d_min >= 0, ">= 0 [m]"),
@@ -220,6 +240,10 @@ class Parameters:
         if area <= 0:
             raise ParameterError("design_height", self.design_height,
                                  f"a height where A_eff > 0 (A_eff = {area:.6g} m^2 there)")
+        # Legal but implausible values (a unit slip): an ImplausibleParameterWarning each.
+        from airsusp.plausibility import warn_implausible
+
+        warn_implausible(self, balance=False)
 
     # Derived equilibrium quantities -------------------------------------------------
     @property

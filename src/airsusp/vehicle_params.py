@@ -164,6 +164,10 @@ class HalfCarParameters:
                                          f"interconnection (interconnect_diameter = "
                                          f"{self.interconnect_diameter!r} m: one circuit at "
                                          f"rest at equilibrium; --set {name}=... sets both)")
+        # Legal but implausible body values (the axles warn for theirs when built).
+        from airsusp.plausibility import warn_implausible
+
+        warn_implausible(self, balance=False, axles=False)
 
     # Derived quantities --------------------------------------------------------------
     @property

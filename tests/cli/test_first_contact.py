@@ -171,15 +171,17 @@ def test_tf_announces_a_first_compile_on_stderr(monkeypatch, capsys):
     code, out, err = run_cli(["tf", "--freq", "1.3", "--json"], capsys)
     assert code == 0
     lines = err.splitlines()
-    assert lines[0] == "airsusp: " + warmup.COMPILE_NOTICE
-    assert lines[1].startswith("airsusp: compiled in ")
+    assert lines[0].startswith("airsusp: static balance")  # the parameter notice, then
+    assert lines[1] == "airsusp: " + warmup.COMPILE_NOTICE
+    assert lines[2].startswith("airsusp: compiled in ")
     payload = json.loads(out)
     assert payload["compile_time"] > 0 and payload["simulation_time"] > 0
 
 
 def test_tf_says_nothing_when_the_kernels_are_cached(capsys):
     code, out, err = run_cli(["tf", "--freq", "1.3", "--json"], capsys)
-    assert code == 0 and err == ""
+    # only the parameter set's static balance (issue 23): no compile notice
+    assert code == 0 and err.count("\n") == 1 and err.startswith("airsusp: static balance")
 
 
 def test_run_bar_starts_after_the_compile(capsys):

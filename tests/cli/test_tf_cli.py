@@ -119,12 +119,15 @@ def test_simulate_writes_csv_netcdf_and_plot(tmp_path, capsys):
     assert csv.read_text().startswith("time,")
 
 
-def test_simulate_leaving_physical_range_exits_1_without_file(tmp_path, capsys):
+def test_simulate_beyond_the_stroke_exits_2_before_the_run_without_file(tmp_path, capsys):
+    # 0.25 m used to leave the physical range during the run (exit 1); it is beyond the
+    # spring's 0.2088 m stroke and refused before the run now (issue 23). 0.2 m at
+    # 1.8 Hz stays inside the range, so the exit-1 path needs another case.
     out = tmp_path / "run.nc"
     code, _, err = run_cli(["simulate", "--frequency", "1.8", "--amplitude", "0.25",
                             "--duration", "5", "--out", str(out)], capsys)
-    assert code == 1
-    assert "t = " in err and len(err.strip().splitlines()) == 1
+    assert code == 2
+    assert "amplitude" in err and "stroke" in err and len(err.strip().splitlines()) == 1
     assert not out.exists() and not list(tmp_path.iterdir())
 
 

@@ -14,13 +14,14 @@ import importlib
 import pkgutil
 import signal
 import sys
+import warnings
 
 import typer
 from typer._click.exceptions import NoArgsIsHelpError
 
 from airsusp.cli.app import app
 from airsusp.cli.helptext import tidy_help
-from airsusp.errors import AirsuspError, ParameterError
+from airsusp.errors import AirsuspError, ImplausibleParameterWarning, ParameterError
 
 __all__ = ["app", "main"]
 
@@ -145,6 +146,26 @@ def _main(argv: list[str]) -> None:
 
 
 def _run(argv: list[str]) -> None:
+    from airsusp.cli.common import discard_notices, flush_notices
+
+    discard_notices()
+    with warnings.catch_warnings():
+        # The parameter set's notices are printed once, as the CLI's own lines
+        # (airsusp.cli.common.parameter_notices), not as Python warnings.
+        warnings.simplefilter("ignore", ImplausibleParameterWarning)
+        try:
+            _run_command(argv)
+        except SystemExit as exc:
+            if exc.code in (0, None, 1):
+                flush_notices()
+            raise
+        except BaseException:
+            discard_notices()
+            raise
+        flush_notices()
+
+
+def _run_command(argv: list[str]) -> None:
     group = build_command()
     args = expand_multi_value_options(list(argv), _multi_value_options(group, list(argv)))
     try:
@@ -171,9 +192,15 @@ def _run(argv: list[str]) -> None:
         print(f"airsusp: error{where}: {message}", file=sys.stderr)
         sys.exit(getattr(exc, "exit_code", 2) or 2)
     except ParameterError as exc:
+        from airsusp.cli.common import discard_notices
+
+        discard_notices()  # an input error: its one line alone
         print(f"airsusp: error: {exc}", file=sys.stderr)
         sys.exit(2)
     except AirsuspError as exc:
+        from airsusp.cli.common import flush_notices
+
+        flush_notices()  # what may explain it (an implausible value) before the error
         print(f"airsusp: error: {exc}", file=sys.stderr)
         sys.exit(1)
     if result == 130:

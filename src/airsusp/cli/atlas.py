@@ -151,7 +151,7 @@ def atlas_command(
     from airsusp.models import get_model
     from airsusp.results_folder import ResultsFolder
 
-    params = build_parameters(preset, config, set_)
+    params = build_parameters(preset, config, set_, controller=controller)
     get_controller(controller)
     get_model(model)
     x_axis = make_axis(x, _number("x-min", x_min), _number("x-max", x_max),

@@ -7,13 +7,14 @@ import math
 import os
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import typer
 
-from airsusp.errors import ParameterError
+from airsusp.errors import ImplausibleParameterWarning, ParameterError
 from airsusp.params import Parameters, apply_overrides, load_config, load_preset
 from airsusp.results_folder import file_mode
 from airsusp.sizes import check_frequencies
@@ -25,6 +26,9 @@ __all__ = [
     "OVERWRITE_OPTION",
     "atomic_write",
     "build_parameters",
+    "check_stroke",
+    "discard_notices",
+    "flush_notices",
     "frequency_grid",
     "json_ready",
     "echo_err",
@@ -63,15 +67,92 @@ def echo_err(message: str) -> None:
     print(message, file=sys.stderr)
 
 
+# Notices about the resolved parameter set (plausibility, static balance, unused
+# parameters), printed once per command: before its runs start (RunProgress) or
+# when it ends; an input error (exit 2) drops them and prints its one line.
+_PENDING: list[str] = []
+
+
+def flush_notices() -> None:
+    """Print the pending parameter notices on stderr (once) and forget them."""
+    lines = list(_PENDING)
+    _PENDING.clear()
+    for line in lines:
+        print(line, file=sys.stderr, flush=True)
+
+
+def discard_notices() -> None:
+    """Forget the pending parameter notices (an input error ends the command)."""
+    _PENDING.clear()
+
+
+def parameter_notices(params: Any, explicit: list[str] | tuple[str, ...] = (),
+                      controller: Any = None) -> list[str]:
+    """The stderr lines about a resolved parameter set, ``airsusp:`` prefixed.
+
+    One warning per implausible value (:func:`airsusp.plausibility.value_warnings`);
+    the static force balance as one notice, or one warning per axle when it is
+    implausible; with ``controller``, a notice naming what the user set
+    (``explicit``) that the valve law does not read.
+    """
+    from airsusp import plausibility
+
+    lines = [f"airsusp: warning: {line}" for line in plausibility.value_warnings(params)]
+    balance = plausibility.force_balance_warnings(params)
+    if balance:
+        lines += [f"airsusp: warning: {line}" for line in balance]
+    else:
+        lines.append(f"airsusp: {plausibility.balance_notice(params)}")
+    if controller is not None:
+        lines += [f"airsusp: notice: {line}" for line in
+                  plausibility.unused_parameter_notices(controller, explicit)]
+    return lines
+
+
+def _explicit_names(config: Path | None, overrides: list[str]) -> list[str]:
+    """Parameter names the user set: ``--set NAME=...`` and the keys of a TOML file."""
+    names = [text.split("=", 1)[0].strip() for text in overrides if "=" in text]
+    if config is not None:
+        from airsusp.tomlfile import read_toml
+
+        document = read_toml(config, "config")
+        for table in ("parameters", "front", "rear"):
+            keys = document.get(table, {})
+            if isinstance(keys, dict):
+                prefix = "" if table == "parameters" else f"{table}."
+                names += [prefix + key for key in keys if not isinstance(keys[key], dict)]
+    return names
+
+
 def build_parameters(preset: str, config: Path | None, overrides: list[str] | None,
-                     model: Any = None) -> Parameters:
+                     model: Any = None, controller: Any = None) -> Parameters:
     """Preset, then the user's TOML file, then ``--set`` overrides.
 
     With ``model`` (a :class:`~airsusp.models.ModelSpec`) declaring a
     ``default_preset`` (a half car: ``halfcar-coach``), ``--preset`` left at
     its default ``paper-default`` means that preset instead; a preset of the
     wrong kind for the model (a quarter-car set for a half car) is refused.
+
+    The notices about the result (:func:`parameter_notices`: implausible
+    values, the static force balance, with ``controller`` the parameters set
+    that the valve law ignores) are kept for :func:`flush_notices`, which
+    prints them once on stderr.
     """
+    if controller is not None:
+        from airsusp.control import get_controller
+
+        controller = get_controller(controller)
+    with warnings.catch_warnings():
+        # The CLI says it once, in its own lines (parameter_notices).
+        warnings.simplefilter("ignore", ImplausibleParameterWarning)
+        params = _resolve_parameters(preset, config, overrides, model)
+    _PENDING[:] = parameter_notices(params, _explicit_names(config, overrides or []),
+                                    controller)
+    return params
+
+
+def _resolve_parameters(preset: str, config: Path | None, overrides: list[str] | None,
+                        model: Any) -> Parameters:
     wanted = getattr(model, "default_preset", None)
     if wanted and preset == PRESET_OPTION.default:
         preset = wanted
@@ -87,6 +168,40 @@ def build_parameters(preset: str, config: Path | None, overrides: list[str] | No
             raise ParameterError("config", str(config), f"a parameter file for --model "
                                  f"{model.name} (its base: e.g. {example})")
     return apply_overrides(params, overrides or [])
+
+
+def check_stroke(name: str, value: float, peak: float, params: Any) -> None:
+    """Refuse an input whose peak displacement takes the air spring beyond its stroke.
+
+    Above the body mode the body stays still and the spring travels by the
+    whole input, so an input peak at or beyond the stroke from design height
+    (:func:`airsusp.plausibility.stroke_limits`: where V_sp or A_eff reaches
+    zero, or the end of a tabulated geometry) bottoms the spring out.
+
+    Parameters
+    ----------
+    name : str
+        The option (``amplitude``).
+    value : float
+        Its value [m].
+    peak : float
+        The input's peak displacement [m] (a sine: its amplitude).
+    params : Parameters or HalfCarParameters
+        The set.
+    """
+    from airsusp.plausibility import stroke_limits
+
+    compression, extension = stroke_limits(params)
+    room = min(compression, extension)
+    if peak < room:
+        return
+    way = "compression" if compression <= extension else "extension"
+    peak_text = "" if peak == value else f"; this input's peak is {peak:.4g} m"
+    raise ParameterError(name, value,
+                         f"an input peak below the air spring's stroke from design height, "
+                         f"{room:.4g} m ({way}; beyond it V_sp or A_eff reaches 0 or the "
+                         f"geometry table ends: above the body mode the spring travels by "
+                         f"the whole input{peak_text}) [m]")
 
 
 def frequency_grid(freq: list[str] | None, fmin: str, fmax: str, points: str

@@ -117,7 +117,7 @@ def continue_command(
     grazing). With --switch-branch, the period-2k branch born at each
     period doubling follows, in the same form.
     """
-    params = build_parameters(preset, config, set_)
+    params = build_parameters(preset, config, set_, controller=controller)
     if out is not None and out.suffix.lower() != ".nc":
         raise ParameterError("out", str(out), "a file ending in .nc")
     check_output_file("out", out)

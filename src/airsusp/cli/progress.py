@@ -36,6 +36,9 @@ class RunProgress:
 
     def __init__(self, total: int | None = None, quiet: bool = False,
                  desc: str = "airsusp") -> None:
+        from airsusp.cli.common import flush_notices
+
+        flush_notices()  # the parameter set's notices, before the wait
         self.total = total
         self.quiet = quiet
         self.desc = desc

@@ -13,6 +13,7 @@ from airsusp.cli.common import (
     SET_OPTION,
     atomic_write,
     build_parameters,
+    check_stroke,
     echo_err,
     parse_number,
 )
@@ -72,7 +73,7 @@ def simulate_command(
 ) -> None:
     """Simulate a time history and write it (CSV or NetCDF) and a PNG plot."""
     spec = get_model(model)
-    params = build_parameters(preset, config, set_, model=spec)
+    params = build_parameters(preset, config, set_, model=spec, controller=controller)
     frequency_hz = parse_number("frequency", frequency, "a finite frequency > 0 [Hz]",
                                 minimum=0.0)
     amplitude_m = parse_number("amplitude", amplitude, "a finite amplitude > 0 [m]",
@@ -99,6 +100,9 @@ def simulate_command(
         excitation = parse_road(road, speed_m_s, duration_s, seed=seed_n)
     else:
         excitation = build_excitation(input_kind, frequency_hz, amplitude_m)
+        from airsusp.plausibility import peak_displacement
+
+        check_stroke("amplitude", amplitude_m, peak_displacement(excitation), params)
     prepare_engine(engine, kind="time")  # a first compile: its notice, then the run
     result = simulate(params, excitation, duration_s, controller=controller, model=model,
                       sample_rate=rate, engine=engine, tracks=tracks)

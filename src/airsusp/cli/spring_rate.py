@@ -16,6 +16,7 @@ import typer
 from airsusp.analysis.spring_rate import (
     FIRESTONE_HALF_STROKE,
     FIRESTONE_POLYTROPIC_INDEX,
+    STANDARD_GRAVITY,
     spring_rate,
     spring_rates_per_axle,
 )
@@ -30,6 +31,7 @@ from airsusp.cli.common import (
 )
 from airsusp.errors import ParameterError
 from airsusp.physics.constants import ATMOSPHERIC_PRESSURE
+from airsusp.plausibility import static_force_balance
 
 # SI value of one unit of each input, per unit system (NIST SP 811 factors).
 _INCH = 0.0254
@@ -123,39 +125,53 @@ def spring_rate_command(
                                                     "1 <= n <= 1.4 [-]")
         rates = spring_rates_per_axle(params, half_stroke=stroke, polytropic_index=n,
                                       with_reservoir=reservoir)
+        masses = {axle: b.mass for axle, b in static_force_balance(params).items()}
         source = f"preset {preset}" + (f" + {config}" if config else "")
         if "" not in rates:  # several axles: one block each
-            payload = {axle: _payload(rate, table, units) for axle, rate in rates.items()}
+            payload = {axle: _payload(rate, table, units, masses[axle])
+                       for axle, rate in rates.items()}
             payload.update(source=source, with_reservoir=bool(reservoir), units=units)
             if json_output:
                 sys.stdout.write(dump_json(payload) + "\n")
                 return
-            sys.stdout.write("".join(f"{axle}: " + _text(rate, table, units, source)
+            sys.stdout.write("".join(f"{axle}: " + _text(rate, table, units, source,
+                                                         masses[axle])
                                      for axle, rate in rates.items()))
             return
         result = rates[""]
-    payload = {**_payload(result, table, units), "source": source,
+        mass = masses[""]
+    payload = {**_payload(result, table, units, None if manufacturer else mass),
+               "source": source,
                "with_reservoir": bool(reservoir and not manufacturer), "units": units}
     if json_output:
         sys.stdout.write(dump_json(payload) + "\n")
         return
-    sys.stdout.write(_text(result, table, units, source))
+    sys.stdout.write(_text(result, table, units, source, None if manufacturer else mass))
 
 
-def _payload(result, table: dict, units: str) -> dict:
+def _payload(result, table: dict, units: str, mass: float | None = None) -> dict:
+    """The JSON of one spring; with a parameter set's ``mass``, its load against m g."""
     payload = {**result.to_dict(), "natural_frequency_cpm": result.natural_frequency * 60.0}
+    if mass is not None:
+        weight = mass * STANDARD_GRAVITY
+        payload.update(mass_kg=mass, weight_n=weight, load_to_weight=result.load / weight)
     if units != "si":
         payload["rate_lbf_per_in"] = result.rate / table["rate"][0]
         payload["load_lbf"] = result.load / table["force"][0]
+        if mass is not None:
+            payload["weight_lbf"] = payload["weight_n"] / table["force"][0]
     return payload
 
 
-def _text(result, table: dict, units: str, source: str) -> str:
+def _text(result, table: dict, units: str, source: str, mass: float | None = None) -> str:
     rate_factor, rate_unit = table["rate"]
     force_factor, force_unit = table["force"]
+    weight = "" if mass is None else (
+        f" ({result.load / (mass * STANDARD_GRAVITY):.3g} x the weight m g = "
+        f"{mass * STANDARD_GRAVITY / force_factor:.6g} {force_unit} of mass {mass:.6g} kg)")
     return (f"spring rate K = {result.rate / rate_factor:.6g} {rate_unit}"
             + (f" ({result.rate:.6g} N/m)" if units != "si" else "") + "\n"
-            f"load = {result.load / force_factor:.6g} {force_unit}\n"
+            f"load = {result.load / force_factor:.6g} {force_unit}{weight}\n"
             f"natural frequency f_n = {result.natural_frequency:.4g} Hz "
             f"({result.natural_frequency * 60:.4g} cpm), n = {result.polytropic_index:g}, "
             f"half-stroke {result.half_stroke:g} m ({source})\n")

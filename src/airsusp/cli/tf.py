@@ -16,6 +16,7 @@ from airsusp.cli.common import (
     SET_OPTION,
     atomic_write,
     build_parameters,
+    check_stroke,
     dump_json,
     frequency_grid,
     parse_number,
@@ -124,7 +125,7 @@ def tf_command(
     ``--output`` Z is another declared response (docs/model.md section 12).
     """
     spec = get_model(model)
-    params = build_parameters(preset, config, set_, model=spec)
+    params = build_parameters(preset, config, set_, model=spec, controller=controller)
     spec.response_number(output)
     if axle_input not in AXLE_INPUTS:
         raise ParameterError("axle-input", axle_input, "one of " + ", ".join(AXLE_INPUTS))
@@ -144,6 +145,8 @@ def tf_command(
     frequency = None
     if method == "stepped" or freq:
         frequency = frequency_grid(freq, fmin, fmax, points)
+    check_stroke("amplitude", amplitude_m, _input_peak(method, amplitude_m, frequency),
+                 params)
     option_changes = {}
     if rtol is not None:
         option_changes["rtol"] = parse_number("rtol", rtol, "a number in [1e-14, 1e-2)",
@@ -192,6 +195,19 @@ def tf_command(
                  for f, h, p, m in zip(payload["frequency_hz"], payload["H"], payload["phase"],
                                        payload["period_multiple"], strict=True)]
         sys.stdout.write("\n".join(lines) + "\n")
+
+
+def _input_peak(method: str, amplitude: float, frequency) -> float:
+    """Peak input displacement [m]: the sine's amplitude, or the multisine's crest."""
+    if method == "stepped":
+        return amplitude
+    from airsusp.excitation import Multisine
+    from airsusp.plausibility import peak_displacement
+
+    if frequency is None:
+        return peak_displacement(Multisine(amplitude=amplitude))
+    return peak_displacement(Multisine(amplitude=amplitude, f_min=float(min(frequency)),
+                                       f_max=float(max(frequency))))
 
 
 def _write_response(response: FrequencyResponse, payload: dict, out: Path) -> None:
