@@ -111,7 +111,7 @@ out = {}
 for spec in MODELS.values():
     functions = [f for part in warmup.PARTS for f in warmup._part_functions(part, spec)]
     functions.append(python_copy(batch_time._kernel, spec))
-    out[spec.name] = {f.__qualname__: compiled_digest(f) for f in functions}
+    out[spec.name] = {f.__name__: compiled_digest(f) for f in functions}
 print(json.dumps(out))
 """
 

@@ -173,8 +173,14 @@ def python_copy(target, model) -> pytypes.FunctionType:
                                    else typed_by_value(callee))
     copy = pytypes.FunctionType(function.__code__, namespace, function.__name__,
                                 function.__defaults__, function.__closure__)
-    for attribute in ("__qualname__", "__module__", "__doc__", "__kwdefaults__"):
+    for attribute in ("__module__", "__doc__", "__kwdefaults__"):
         setattr(copy, attribute, getattr(function, attribute))
+    # A name of its own: numba names a function's machine code after its
+    # qualified name and a per-process counter, so two models' copies compiled
+    # in different processes (the parallel warm-up) could otherwise carry the
+    # same symbol, and a process loading both from the cache would link one
+    # model's callee into the other's kernel.
+    copy.__qualname__ = f"{function.__qualname__}__{model.name}"
     setattr(copy, MODEL_ATTRIBUTE, model.name)
     _python_copies[key] = copy
     return copy
