@@ -19,6 +19,7 @@ from airsusp.engine import Case, SteadyOptions, batch_steady, steady_state_refer
 from airsusp.engine import batch_integrator as BI
 from airsusp.engine.batch import BatchOptions, run_batch, solve_batch
 from airsusp.engine.dispatch import DEFAULT_ENGINE, ENGINES, run_steady_states
+from airsusp.engine.specialise import for_model
 from airsusp.errors import ParameterError, PhysicalRangeError
 from airsusp.excitation import Multisine, Sampled, Sine, excitation_input
 from airsusp.models import MODELS
@@ -158,9 +159,13 @@ def test_engine_derivative_is_the_reference_path_bit_for_bit(paper, model, law):
     arrays = [np.ascontiguousarray(a, dtype=np.float64) for a in excitation.arrays()]
     packed = pack_parameters(params)
     geometry = pack_geometry(params)
-    problem = BI.make_problem(spec.code, law, packed, *geometry, 0, *arrays,
-                              spec.body_velocity_index, spec.pressure_index,
-                              np.array([0.0, 1.0]), 0, False)
+    # The engine's functions as the kernels call them: the model's own copies.
+    make_problem, valve_diameter, derivative, factor_values = (
+        for_model(f, spec) for f in (BI.make_problem, BI.valve_diameter, BI.derivative,
+                                     BI.factor_values))
+    problem = make_problem(spec.code, law, packed, *geometry, 0, *arrays,
+                           spec.body_velocity_index, spec.pressure_index,
+                           np.array([0.0, 1.0]), 0, False)
     rng = np.random.default_rng(law + 3 * spec.code)
     for _ in range(20):
         y = spec.initial_state(params)
@@ -170,16 +175,16 @@ def test_engine_derivative_is_the_reference_path_bit_for_bit(paper, model, law):
         mode = int(rng.integers(2))
         diameter = commanded_diameter(law, mode, 1.0, 1.0, params.valve_diameter,
                                       params.valve_d_min, params.valve_d_max)
-        assert BI.valve_diameter(problem, mode, t, y) == diameter
+        assert valve_diameter(problem, mode, t, y) == diameter
         displacement, velocity = excitation_input(0, t, *arrays)
         expected = np.empty_like(y)
         status = spec.rhs(y, expected, packed, *geometry, np.array([diameter]),
                           np.array([displacement, velocity]))
         got = np.empty_like(y)
-        assert BI.derivative(problem, t, y, got, mode) == status
+        assert derivative(problem, t, y, got, mode) == status
         assert np.array_equal(got, expected)
         factors = np.empty(2)
-        BI.factor_values(problem, t, y, np.ones(2), factors)
+        factor_values(problem, t, y, np.ones(2), factors)
         assert tuple(factors) == switching_factors(
             law, y[spec.body_velocity_index], spec.lower_velocity(y, velocity), 0.0,
             params.hybrid_weight)
@@ -191,10 +196,12 @@ def test_air_mass_is_conserved_over_a_run(paper):
     case = Case(paper, Sine(1.5), "inverted")
     state = run_batch([case])[0]
     arrays = [np.ascontiguousarray(a, dtype=np.float64) for a in case.excitation.arrays()]
-    problem = BI.make_problem(0, 2, pack_parameters(paper), *pack_geometry(paper), 0, *arrays,
-                              1, 2, np.array([0.0, 1.0]), 0, False)
-    start = sum(batch_steady.air_masses(problem, 0.0, case.model.initial_state(paper)))
-    end = sum(batch_steady.air_masses(problem, state.simulated_time, state.final_state))
+    make_problem = for_model(BI.make_problem, case.model)
+    air_masses = for_model(batch_steady.air_masses, case.model)
+    problem = make_problem(0, 2, pack_parameters(paper), *pack_geometry(paper), 0, *arrays,
+                           1, 2, np.array([0.0, 1.0]), 0, False)
+    start = sum(air_masses(problem, 0.0, case.model.initial_state(paper)))
+    end = sum(air_masses(problem, state.simulated_time, state.final_state))
     # an independent evaluation of the initial mass from the physics function
     volume = paper.equilibrium_volume
     expected = (air_mass(paper.pressure, volume, paper.pressure, 1.4, paper.gas_constant,

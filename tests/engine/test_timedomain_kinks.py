@@ -100,9 +100,12 @@ def test_kink_steps_are_more_accurate_and_cost_no_more(paper, reference):
     kinked = _history_error(_run(case, 1e-8, True), reference["fixed 20 mm"])
     assert kinked < plain
     assert _evaluations(case, 1e-8, True) <= _evaluations(case, 1e-8, False)
-    # ... and at a looser rtol it is at least as accurate as the default, for fewer.
+    # ... and at a looser rtol about as accurate as without the kinks, for fewer
+    # (on this road the two errors are within 5 % of each other: 1.09e-6 and
+    # 1.04e-6 on the 2-core development machine, the other order elsewhere; the
+    # road's last bits come from numpy's FFT and move with the CPU).
     loose = _history_error(_run(case, 5e-8, True), reference["fixed 20 mm"])
-    assert loose <= plain
+    assert loose <= 1.1 * plain
     assert _evaluations(case, 5e-8, True) < 0.85 * _evaluations(case, 1e-8, False)
 
 

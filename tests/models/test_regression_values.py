@@ -53,6 +53,11 @@ LINEAR_RTOL = 1e-10
 #: changed by 3 ulp moved the H of about 200 of the 2,000 cases by more than this
 #: (periodic ones by up to 1.2e-5, non-periodic ones by up to 1e-2), no period
 #: multiple, the evaluations by 0.4 %.
+#: The issue's accuracy for the paper workload's H. Measured (a 3-ulp change of one
+#: parameter as a stand-in for reordered arithmetic): 180-210 of the 2,000 cases
+#: move beyond it (periodic up to 1.2e-5, non-periodic up to 1.3e-2), no period
+#: multiple changes; the steady-state search resolves H to about 1e-5. A redesign
+#: that reorders floating point re-records with ``tests/regression/record.py``.
 PAPER_RTOL = 1e-7
 
 

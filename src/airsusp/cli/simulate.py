@@ -103,6 +103,10 @@ def simulate_command(
         from airsusp.plausibility import peak_displacement
 
         check_stroke("amplitude", amplitude_m, peak_displacement(excitation), params)
+    from airsusp.engine.timedomain import check_time_options
+
+    # Bad options are refused before a first compile (and before the notices).
+    check_time_options(excitation, duration_s, rate, engine=engine)
     prepare_engine(engine, kind="time", model=spec)  # a first compile: notice, then the run
     result = simulate(params, excitation, duration_s, controller=controller, model=model,
                       sample_rate=rate, engine=engine, tracks=tracks)
