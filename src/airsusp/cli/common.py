@@ -35,7 +35,10 @@ __all__ = [
     "parse_number",
 ]
 
-PRESET_OPTION = typer.Option("paper-default", "--preset", help="Preset parameter set.")
+PRESET_OPTION = typer.Option(
+    "paper-default", "--preset",
+    help="Preset parameter set (airsusp params --list); a model with a preset of its own "
+         "starts from it: halfcar-passenger-car for --model halfcar.")
 CONFIG_OPTION = typer.Option(None, "--config", help="User TOML file (on top of the preset).")
 SET_OPTION = typer.Option(None, "--set", help="Override NAME=VALUE (repeatable).")
 OVERWRITE_OPTION = typer.Option(False, "--overwrite",
