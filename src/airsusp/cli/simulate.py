@@ -111,11 +111,22 @@ def simulate_command(
     result = simulate(params, excitation, duration_s, controller=controller, model=model,
                       sample_rate=rate, engine=engine, tracks=tracks)
     dataset = result.to_dataset()
+    # What the run was, in the file itself (parameters are in param_* already).
+    if road is not None:
+        dataset.attrs.update({"road": road, "speed_m_s": speed_m_s, "seed": seed_n})
+    else:
+        dataset.attrs.update({"input": input_kind, "frequency_hz": frequency_hz,
+                              "amplitude_m": amplitude_m})
+    dataset.attrs.update({"duration_s": duration_s, "sample_rate_hz": rate,
+                          "axle_input": axle_input, "engine": engine})
     if out.suffix.lower() == ".nc":
         atomic_write(out, lambda p: dataset.to_netcdf(p, engine="h5netcdf"))
     else:
         atomic_write(out, lambda p: dataset.to_dataframe().to_csv(p))
-    echo_err(f"wrote {out} ({result.time.size} samples, {result.switch_times.size} switches)")
+    what = (f"{road} at {speed_m_s:g} m/s, seed {seed_n}" if road is not None
+            else f"{input_kind} {frequency_hz:g} Hz, {amplitude_m:g} m")
+    echo_err(f"{spec.name}, {controller} law, {what}, {duration_s:g} s: "
+             f"wrote {out} ({result.time.size} samples, {result.switch_times.size} switches)")
     if plot is not None:
         from airsusp.plotting import plot_time_history
 
