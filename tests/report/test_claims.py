@@ -139,3 +139,49 @@ def test_a_user_study_reusing_a_paper_name_is_not_judged(linear_results):
     data = dict(linear_results)
     data["fig5_damping"] = data["fig5_damping"].isel(damping=[0])    # one curve only
     assert verdicts(data)["R5a"].status == NOT_EVALUATED
+
+
+def test_derived_air_spring_stiffness_is_within_its_physical_bounds(linear_results, paper):
+    # The air spring's dynamic stiffness at resonance lies between its static rate
+    # (valve wide open, [9.4]) and its closed rate [9.3] at the same pressure; the
+    # linear engine's is opened + (closed - opened) * shut, so the estimate must find it.
+    import json
+
+    from airsusp.analysis.spring_rate import spring_rate_from_parameters
+    from airsusp.report.claims import _air_stiffness, air_spring_limits, equivalent_oscillator
+
+    ds = linear_results["fig6_pressure"]
+    derived = _air_stiffness(ds)
+    base = paper.replace(**{k: v for k, v in json.loads(ds.attrs["parameters"]).items()
+                            if k in ("mass", "spring_stiffness", "valve_diameter")})
+    for pressure, k_air in zip(ds["pressure"].values, derived, strict=True):
+        params = base.replace(pressure=float(pressure))
+        low, high = air_spring_limits(ds, pressure)
+        assert low <= k_air <= high, (pressure, low, k_air, high)
+        # the stand-in's own air stiffness (tests/report/conftest.py), recovered to 1 %
+        shut = 1.0 / (1.0 + (params.valve_diameter / OPTIMUM_DIAMETER) ** 2)
+        assert k_air == pytest.approx(low + (high - low) * shut, rel=0.01)
+        # the static rate of analysis/spring_rate.py (Firestone's gauge force, a small
+        # stroke) is the open limit of the gauge force law
+        gauge = params.replace(force_law="gauge")
+        static = spring_rate_from_parameters(gauge, half_stroke=1e-5, with_reservoir=True)
+        gauge_ds = ds.assign_attrs(parameters=json.dumps({**json.loads(ds.attrs["parameters"]),
+                                                          "force_law": "gauge"}))
+        assert air_spring_limits(gauge_ds, pressure)[0] == pytest.approx(static.rate,
+                                                                         rel=1e-4)
+    # M (2 pi f_r)^2 - k (the resonance read as the natural frequency) falls below the
+    # static rate at 2 bar: the damped peak lies below the natural frequency.
+    lowest = ds.isel(pressure=0)
+    naive = float(json.loads(ds.attrs["parameters"])["mass"]) * (
+        2 * np.pi * float(lowest["resonant_frequency"])) ** 2 - base.spring_stiffness
+    assert naive < air_spring_limits(ds, float(lowest["pressure"]))[0] < derived[0]
+    # the inversion itself: a linear oscillator's peak gives back its K and zeta
+    mass, stiffness, damping = 1800.0, 1.1e5, 6000.0
+    f = np.linspace(0.5, 2.5, 200001)
+    w = 2 * np.pi * f
+    h = np.abs(stiffness + 1j * w * damping) / np.abs(stiffness - mass * w**2
+                                                      + 1j * w * damping)
+    k_eq, zeta = equivalent_oscillator(mass, f[np.argmax(h)], h.max())
+    assert k_eq == pytest.approx(stiffness, rel=1e-4)  # the grid of f
+    assert zeta == pytest.approx(damping / (2 * np.sqrt(stiffness * mass)), rel=1e-4)
+    assert np.isnan(equivalent_oscillator(mass, 1.0, 0.9)[0])

@@ -21,7 +21,7 @@ from airsusp.studies.road_output import (
     road_summary_table,
     road_writers,
 )
-from airsusp.studies.road_runner import ROAD_METRICS, RoadCases, failures
+from airsusp.studies.road_runner import ROAD_METRICS, RoadCases, failures, sliding_summary
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +43,8 @@ def test_shape_coordinates_and_attributes(tiny):
     assert data["weighted_rms_acceleration_mean"].dims == ("road", "speed", "law")
     assert data.attrs["kind"] == "road" and data.attrs["duration_s"] == 2.0
     assert data["weighted_rms_acceleration"].attrs["units"] == "m/s^2"
-    assert not data["failed"].any()
+    assert not data["failed"].any() and not data["sliding"].any()
+    assert (data["status"] == "ok").all() and np.isnan(data["sliding_onset"]).all()
     assert set(ROAD_METRICS) <= set(data.data_vars)
 
 
@@ -83,6 +84,7 @@ def test_files_csv_netcdf_and_figure(tiny, tmp_path):
     reread = xr.open_dataset(tmp_path / "tiny.nc", engine="h5netcdf")
     np.testing.assert_array_equal(reread["weighted_rms_acceleration"],
                                   data["weighted_rms_acceleration"])
+    assert (reread["status"].values == "ok").all()
     assert list(reread["law"].values) == ["direct", "fixed 20 mm"]
     rows = road_csv(data).splitlines()
     assert len(rows) == 1 + 4 and rows[0].startswith("road,speed [m/s],law,seed,controller")
@@ -107,24 +109,65 @@ def test_failed_runs_are_recorded_and_the_others_finish(paper):
     assert list(data["valid_seeds"].values[:, 0, :].ravel()) == [0, 0, 1, 1]
     lines = failures(data)
     assert len(lines) == 2 and lines[0].startswith("road=step:0.3:0.3, speed=10, law=direct")
-    assert "left the physical range" in road_summary_table(data)
-    plot_road_study(data)
-
-
-def test_chattering_law_is_named_in_table_and_figure(monkeypatch, paper):
-    # Orchestration only: an engine whose every run chatters.
-    def chattering(cases, duration, sample_rate=1000.0, **kwargs):
-        for i in range(len(cases)):
-            yield i, ChatteringError("the valve chatters", 0.5, {"body_displacement": 0.0})
-
-    monkeypatch.setattr(timedomain, "simulate_many", chattering)
-    study = RoadStudy("chat", speeds=(10.0,), seeds=2, duration=2.0, laws=("add",),
-                      valves=(), base=paper)
-    data = run_road_study(study)
-    assert data["chattered"].all() and data["failed"].all()
-    assert "2/2 chatters" in road_summary_table(data)
+    assert (data["status"].values[0] == "failed").all() and not data["sliding"].any()
+    assert sliding_summary(data) is None
+    table = road_summary_table(data).splitlines()
+    assert table[0].split()[-2:] == ["sliding", "failed"]
+    assert table[2].endswith(" 1/1")
     fig, axes = plot_road_study(data)
-    assert any("add: chatters" in t.get_text() for t in axes[0, 0].texts)
+    assert any("left the physical range" in t.get_text() for t in axes[0, 0].texts)
+
+
+def test_sliding_runs_are_results_kept_out_of_the_means(monkeypatch, paper, tmp_path):
+    # Orchestration only: the ideal add law slides on seeds 0 and 2 (onsets 0.8 and
+    # 12.1 s); every other run's "figures" are its seed + 1.
+    import types
+
+    from airsusp.studies import road_runner
+
+    def engine(cases, duration, sample_rate=1000.0, **kwargs):
+        for i, case in enumerate(cases):
+            seed = i // 2
+            if case.controller.name == "add" and seed != 1:
+                yield i, ChatteringError("the valve chatters", [0.8, 0, 12.1][seed],
+                                         {"body_displacement": 0.0})
+            else:
+                yield i, seed + 1.0
+
+    monkeypatch.setattr(timedomain, "simulate_many", engine)
+    monkeypatch.setattr(road_runner, "comfort_metrics", lambda run, start, travel_limit:
+                        types.SimpleNamespace(**{name: run for name in ROAD_METRICS}))
+    study = RoadStudy("slide", speeds=(10.0,), seeds=3, duration=2.0, laws=("add",),
+                      valves=(0.02,), base=paper)
+    data = run_road_study(study)
+    add = data.isel(road=0, speed=0).sel(law="add")
+    assert list(add["status"].values) == ["sliding", "ok", "sliding"]
+    np.testing.assert_array_equal(add["sliding_onset"].values, [0.8, np.nan, 12.1])
+    assert not data["failed"].any() and failures(data) == []
+    assert int(add["valid_seeds"]) == 1 and int(add["sliding_seeds"]) == 2
+    assert float(add["weighted_rms_acceleration_mean"]) == 2.0  # seed 1 alone
+    assert np.isnan(float(add["weighted_rms_acceleration_ci_low"]))
+    fixed = data.isel(road=0, speed=0).sel(law="fixed 20 mm")
+    assert float(fixed["weighted_rms_acceleration_mean"]) == 2.0  # seeds 0..2: 1, 2, 3
+    assert int(fixed["sliding_seeds"]) == 0
+    assert sliding_summary(data) == ("the add law slides (chatters) in 2 of 6 runs (onset "
+                                     "0.8-12.1 s); kept out of the means, see sliding in "
+                                     "the table")
+    table = road_summary_table(data).splitlines()
+    add_row = next(line for line in table if " add " in line)
+    assert add_row.split()[-1] == "2/3" and "2.0000" in add_row
+    fig, axes = plot_road_study(data)
+    assert any("2 sliding" in t.get_text() for t in axes[0, 0].texts)
+    markers = [line for line in axes[0, 0].lines if line.get_marker() == "x"]
+    assert len(markers) == 1 and markers[0].get_xdata()[0] == 1  # the add slot
+    csv_rows = road_csv(data).splitlines()
+    assert "status,sliding_onset [s],failure" in csv_rows[0]
+    assert any(",sliding,0.8," in row for row in csv_rows)
+    summary = road_summary_csv(data).splitlines()
+    assert "valid_seeds,sliding_seeds,failed_seeds,seeds" in summary[0]
+    data.to_netcdf(tmp_path / "slide.nc", engine="h5netcdf")
+    reread = xr.open_dataset(tmp_path / "slide.nc", engine="h5netcdf")
+    assert list(reread["status"].values[0, 0, 0]) == ["sliding", "ok", "sliding"]
 
 
 def test_cases_share_the_road_of_a_seed(paper):

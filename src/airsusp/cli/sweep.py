@@ -5,6 +5,9 @@ CSV, ``results.nc`` and a report (:func:`airsusp.cli.reproduce.run_and_write`);
 a road study (``[study] kind = "road"``) writes ``NAME.nc``, ``NAME.csv``,
 ``NAME_summary.csv`` and ``NAME.png`` (:mod:`airsusp.studies.road_output`),
 prints the per-law summary on stdout and lists the failed runs on stderr.
+Runs in which an ideal valve law slides (chatters) are results, not
+failures: one summary line on stderr, exit 0; exit 1 is for runs that left
+the physical range.
 """
 
 from __future__ import annotations
@@ -108,7 +111,7 @@ def run_road_and_write(study, out: Path, engine: str | None, quiet: bool,
     from airsusp.params import parameters_to_mapping
     from airsusp.results_folder import ResultsFolder
     from airsusp.studies.road_output import road_summary_table, road_writers
-    from airsusp.studies.road_runner import failures, run_road_study
+    from airsusp.studies.road_runner import failures, run_road_study, sliding_summary
 
     folder = ResultsFolder(out, overwrite=overwrite)
     folder.check()
@@ -128,8 +131,13 @@ def run_road_and_write(study, out: Path, engine: str | None, quiet: bool,
                            "parameters": parameters_to_mapping(study.base)})
     sys.stdout.write(road_summary_table(dataset) + "\n")
     failed = failures(dataset)
-    echo_err(f"{study.name}: {study.runs} runs in {wall:.1f} s, {len(failed)} failed; wrote "
+    sliding = sliding_summary(dataset)
+    slid = int(dataset["sliding"].values.sum())
+    echo_err(f"{study.name}: {study.runs} runs in {wall:.1f} s, "
+             + (f"{slid} sliding, " if slid else "") + f"{len(failed)} failed; wrote "
              + ", ".join(str(out / name) for name in writers))
+    if sliding:
+        echo_err(f"airsusp: {sliding}")
     if failed:
         echo_err(f"failed runs ({len(failed)}):")
         for line in failed:

@@ -29,7 +29,13 @@ from airsusp.report.document import (
     Quote,
     Table,
 )
-from airsusp.report.model_text import CORRECTIONS, EQUATIONS, MULTISINE_NOTE
+from airsusp.report.model_text import (
+    EQUATIONS,
+    MULTISINE_NOTE,
+    corrections,
+    model_equations,
+    static_state_text,
+)
 from airsusp.report.units import parameter_text
 from airsusp.report.verdicts import (
     AROUND_FACTOR,
@@ -52,11 +58,66 @@ def _fmt(value: float, digits: int = 4) -> str:
     return "n/a" if value is None or not np.isfinite(value) else f"{value:.{digits}g}"
 
 
-def _phases(datasets: Mapping[str, xr.Dataset]) -> str:
-    for dataset in datasets.values():
-        if "multisine_frequency" in dataset.coords:
-            return str(dataset["multisine_frequency"].attrs.get("phases", "?"))
-    return "?"
+def _excitation_text(datasets: Mapping[str, xr.Dataset]) -> str:
+    """The inputs the studies ran, as configured: stepped-sine amplitudes, the multisine."""
+    amplitudes = sorted({float(ds.attrs["amplitude_m"]) for ds in datasets.values()
+                         if "amplitude_m" in ds.attrs})
+    amplitude = (" and ".join(f"{a:.4g}" for a in amplitudes) + " m" if amplitudes
+                 else "the study's amplitude")
+    text = (f"Stepped sines [5.1] of one line, amplitude {amplitude}: one run per frequency, "
+            "each to its periodic steady state.")
+    multisine = [ds for ds in datasets.values() if "multisine_frequency" in ds.coords]
+    if multisine:
+        lines = multisine[0]["multisine_frequency"]
+        attrs = lines.attrs
+        phases = attrs.get("phases")
+        level = attrs.get("amplitude_m")
+        text += (f" The paper's poly-harmonic input ({len(multisine)} of the "
+                 f"{len(datasets)} stud{'ies' if len(datasets) > 1 else 'y'}): "
+                 f"{lines.size} lines {float(lines.values.min()):.3g}-"
+                 f"{float(lines.values.max()):.3g} Hz"
+                 + (f" of {float(level):.4g} m each" if level is not None else "")
+                 + " on a common grid" + (f", {phases} phases" if phases else "")
+                 + ", one run per curve, shown as markers.")
+    else:
+        text += " No study of this run uses the multisine input."
+    return (text + " H [6.1] from the DFT over whole response periods at each line. A "
+            "switched valve [7.1], [7.2] need not settle to the input's period: such "
+            "responses (subharmonic, or not periodic) are flagged and never enter a verdict.")
+
+
+def _model_text(first: xr.Dataset | None) -> str:
+    model = str(first.attrs.get("model", "quarter1")) if first is not None else "quarter1"
+    if model == "quarter1":
+        body = ("The paper's 1-DOF quarter-vehicle model: a body of mass M on a mechanical "
+                "spring k, a damper c and an air spring connected to a reservoir through an "
+                "orifice valve, excited at the base.")
+    elif model == "quarter2":
+        body = ("This run's model is the 2-DOF quarter car (`quarter2`): the paper's body, "
+                "spring k, damper c and air spring with its reservoir and orifice valve "
+                "[1.1]-[4.4], on a wheel of mass m_u and a tyre [9.1], [9.2], excited "
+                "through the tyre.")
+    else:
+        body = (f"This run's model is `{model}`, built from the paper's air spring, "
+                "reservoir and orifice valve [1.1]-[4.4]; its own equations are in the "
+                "package's documentation.")
+    return (body + " Coordinates point up; z is the body's deviation from static "
+            "equilibrium, z0 the base input; SI units, pressures absolute. The equations the "
+            "report relies on, numbered as in the package's docs/model.md (section.number; "
+            "the paper's own numbers are given there)" + (
+                ", section 3 and the equilibrium as this run configures them" if first
+                is not None and _own_geometry(first) else "") + ":")
+
+
+def _parameters_of(first: xr.Dataset | None) -> dict[str, Any] | None:
+    if first is None or "parameters" not in first.attrs:
+        return None
+    return json.loads(first.attrs["parameters"])
+
+
+def _own_geometry(first: xr.Dataset) -> bool:
+    parameters = _parameters_of(first)
+    return parameters is not None and model_equations(parameters) != EQUATIONS
 
 
 def anchor(identifier: str) -> str:
@@ -313,18 +374,17 @@ def _grid_section(evaluated: list, grids: Mapping[int, list], run_points: int,
 
 
 def _model_section(datasets: Mapping[str, xr.Dataset], first: xr.Dataset | None) -> list:
+    parameters = _parameters_of(first)
     equations = []
-    for section, title, lines in EQUATIONS:
+    for section, title, lines in model_equations(parameters):
         equations += [f"{section}. {title}", *("    " + line for line in lines), ""]
+    static = static_state_text(parameters)
+    multisine = any("multisine_frequency" in ds.coords for ds in datasets.values())
     blocks: list = [
         Heading("Model"),
-        Paragraph("The paper's 1-DOF quarter-vehicle model: a body of mass M on a mechanical "
-                  "spring k, a damper c and an air spring connected to a reservoir through an "
-                  "orifice valve, excited at the base. Coordinates point up; z is the body's "
-                  "deviation from static equilibrium, z0 the base input; SI units, pressures "
-                  "absolute. The equations the report relies on, numbered as in the package's "
-                  "docs/model.md (section.number; the paper's own numbers are given there):"),
+        Paragraph(_model_text(first)),
         Preformatted(tuple(equations[:-1])),
+        *([Paragraph(static)] if static else []),
         Paragraph("Symbols: h air-spring height (h_e at equilibrium), P_sp and P_r spring "
                   "and reservoir pressures (P_sp,e static), V_sp and V_r their volumes, A_eff "
                   "the effective area, n the chamber's polytropic index, T_e the temperature, "
@@ -333,18 +393,12 @@ def _model_section(datasets: Mapping[str, xr.Dataset], first: xr.Dataset | None)
                   "upstream and downstream pressures, r = P_d/P_u, z_l the lower end of the "
                   "air spring (the base here)."),
         Paragraph("The paper's misprints, corrected:"),
-        Bullets(CORRECTIONS),
+        Bullets(corrections(parameters)),
         Heading("Excitation and H", 3),
-        Paragraph("Stepped sines [5.1] of one line, amplitude 0.012 m: one run per frequency, "
-                  "each to its periodic steady state. The paper's poly-harmonic input: ten "
-                  "lines 0.5-30 Hz of 0.012 m each on a common grid, "
-                  f"{_phases(datasets)} phases, one run per curve, shown as markers. H [6.1] "
-                  "from the DFT over whole response periods at each line. A switched valve "
-                  "[7.1], [7.2] need not settle to the input's period: such responses "
-                  "(subharmonic, or not periodic) are flagged and never enter a verdict."),
-        Heading("Stepped sine and multisine", 3),
-        Paragraph(MULTISINE_NOTE),
+        Paragraph(_excitation_text(datasets)),
     ]
+    if multisine:
+        blocks += [Heading("Stepped sine and multisine", 3), Paragraph(MULTISINE_NOTE)]
     if first is not None and "parameters" in first.attrs:
         blocks += [Heading("Parameter set", 3),
                    Paragraph("The paper gives no mass, stiffness, damping or valve sizes. "

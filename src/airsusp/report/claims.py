@@ -43,7 +43,8 @@ from airsusp.report.verdicts import (
 )
 from airsusp.studies.output import SYMBOLS, study_variable
 
-__all__ = ["CLAIMS", "Assessment", "Claim", "Evidence", "evaluate_claims"]
+__all__ = ["CLAIMS", "Assessment", "Claim", "Evidence", "air_spring_limits",
+           "equivalent_oscillator", "evaluate_claims"]
 
 
 @dataclass(frozen=True)
@@ -351,18 +352,95 @@ def _damping_above(limit_text: str, limit: Callable[[xr.Dataset], float]):
 
 
 # -- pressure (Figure 6) ---------------------------------------------------------------
+def _peak_ratio(zeta: float) -> float:
+    """f_r / f_n of a damped base-excited oscillator's transmissibility peak [-]."""
+    return float(np.sqrt(np.sqrt(1.0 + 8.0 * zeta ** 2) - 1.0) / (2.0 * zeta))
+
+
+def _peak_transmissibility(zeta: float) -> float:
+    """Peak of |k + i w c| / |k - M w^2 + i w c| at damping ratio zeta [-]."""
+    r = _peak_ratio(zeta)
+    return float(np.sqrt((1.0 + (2 * zeta * r) ** 2) / ((1 - r * r) ** 2 + (2 * zeta * r) ** 2)))
+
+
+def equivalent_oscillator(mass: float, resonant_frequency: float, peak: float
+                          ) -> tuple[float, float]:
+    """Stiffness [N/m] and damping ratio [-] of the linear base-excited oscillator whose
+    transmissibility peaks at ``resonant_frequency`` [Hz] with height ``peak`` [-].
+
+    ``H = |K + i w C| / |K - M w^2 + i w C|`` peaks at ``r_p = f_r/f_n =
+    sqrt(sqrt(1 + 8 zeta^2) - 1) / (2 zeta)``, below the natural frequency;
+    its height fixes ``zeta`` (it falls from infinity to 1 as zeta grows), so
+    ``K = M (2 pi f_r / r_p)^2``. ``M (2 pi f_r)^2`` alone understates K by
+    ``r_p^2`` (6 % at zeta = 0.2). NaN where the peak is not above 1.
+    """
+    from scipy.optimize import brentq
+
+    if not (np.isfinite(peak) and np.isfinite(resonant_frequency) and peak > 1.0
+            and resonant_frequency > 0):
+        return float("nan"), float("nan")
+    low, high = 1e-6, 50.0
+    if peak >= _peak_transmissibility(low):
+        zeta = low
+    elif peak <= _peak_transmissibility(high):
+        zeta = high
+    else:
+        zeta = brentq(lambda z: _peak_transmissibility(z) - peak, low, high, xtol=1e-12)
+    natural = resonant_frequency / _peak_ratio(zeta)
+    return float(mass * (2 * np.pi * natural) ** 2), float(zeta)
+
+
 def _air_stiffness(ds: xr.Dataset) -> np.ndarray:
+    """Air-spring dynamic stiffness at each curve's resonance [N/m]: the equivalent
+    oscillator's stiffness (:func:`equivalent_oscillator`) less the mechanical spring's."""
     k = float(json.loads(ds.attrs["parameters"])["spring_stiffness"])
-    return _mass(ds) * (2 * np.pi * ds["resonant_frequency"].values.astype(float)) ** 2 - k
+    mass = _mass(ds)
+    return np.array([equivalent_oscillator(mass, f, h)[0] - k for f, h in
+                     zip(ds["resonant_frequency"].values.astype(float),
+                         ds["peak_H"].values.astype(float), strict=True)])
 
 
-def _pressure_stiffness_evidence(name: str, ds: xr.Dataset) -> Evidence:
+def air_spring_limits(ds: xr.Dataset, pressure: float) -> tuple[float, float]:
+    """The linearised air spring's wide-open [9.4] and closed [9.3] stiffness [N/m] at a
+    static pressure [Pa], for the study's base parameter set (force law included).
+
+    Its dynamic stiffness lies between the two (docs/model.md section 9): the
+    static rate of the open valve is the lower bound of every estimate.
+    """
+    from airsusp.analysis.linear import linearise_air_spring
+    from airsusp.geometry import geometry_from_mapping
+    from airsusp.params import Parameters
+
+    mapping = dict(json.loads(ds.attrs["parameters"]))
+    geometry = mapping.pop("geometry", None)
+    fields = {f.name for f in dataclasses.fields(Parameters)}
+    changes = {k: v for k, v in mapping.items() if k in fields}
+    if geometry is not None:
+        changes["geometry"] = geometry_from_mapping(geometry)
+    changes["pressure"] = float(pressure)
+    spring = linearise_air_spring(dataclasses.replace(Parameters(), **changes))
+    return spring.open_stiffness, spring.closed_stiffness
+
+
+def _pressure_stiffness_evidence(name: str, ds: xr.Dataset) -> tuple[Evidence, ...]:
     k_air = _air_stiffness(ds)
-    return Evidence("air-spring dynamic stiffness at resonance [kN/m], estimated as "
-                    f"M (2 pi f_r)^2 - k, by {_swept_label('pressure')}",
-                    "; ".join(f"{_swept('pressure', p)}: {_swept('spring_stiffness', v)}"
-                              for p, v in zip(ds["pressure"].values, k_air, strict=True)),
-                    study_variable(name, "resonant_frequency") + ", mass, spring_stiffness")
+    pressures = ds["pressure"].values
+    limits = [air_spring_limits(ds, p) for p in pressures]
+    return (Evidence("air-spring dynamic stiffness at resonance [kN/m]: K_eq - k, K_eq = M "
+                     "(2 pi f_r / r_p)^2 the stiffness of the damped base-excited "
+                     "oscillator with the curve's resonance f_r and peak H (r_p = f_r/f_n "
+                     "from the damping ratio the peak H gives), by "
+                     f"{_swept_label('pressure')}",
+                     "; ".join(f"{_swept('pressure', p)}: {_swept('spring_stiffness', v)}"
+                               for p, v in zip(pressures, k_air, strict=True)),
+                     study_variable(name, "resonant_frequency") + ", "
+                     + study_variable(name, "peak_H") + ", mass, spring_stiffness"),
+            Evidence("the linearised air spring's stiffness [kN/m], valve wide open [9.4] "
+                     f"(its static rate) to closed [9.3], by {_swept_label('pressure')}",
+                     "; ".join(f"{_swept('pressure', p)}: {_swept('spring_stiffness', lo)}"
+                               f"-{_swept('spring_stiffness', hi)}"
+                               for p, (lo, hi) in zip(pressures, limits, strict=True)),
+                     f"{name} attribute parameters"))
 
 
 def _pressure_stiffness(data: Mapping[str, xr.Dataset]) -> Assessment:
@@ -373,9 +451,10 @@ def _pressure_stiffness(data: Mapping[str, xr.Dataset]) -> Assessment:
     trend = pairwise_trend(stiffness, "pressure", +1)
     return Assessment(trend.status, f"The air spring's dynamic stiffness at resonance rises "
                       f"with pressure at {100 * trend.fraction:.0f} % of the steps.",
-                      (_pressure_stiffness_evidence(name, ds), *_resonance_evidence(name, ds)),
-                      "The air spring's stiffness n P A dV/dh / V [9.3] is proportional to "
-                      "the static pressure.",
+                      (*_pressure_stiffness_evidence(name, ds), *_resonance_evidence(name, ds)),
+                      "The air spring's stiffness lies between its wide-open rate n P A "
+                      "dV/dh / (V + V_r) [9.4] and its closed rate n P A dV/dh / V [9.3], "
+                      "both proportional to the static pressure.",
                       headline=f"air-spring stiffness rises with pressure at "
                       f"{100 * trend.fraction:.0f} % of the steps")
 

@@ -2,12 +2,20 @@
 ``docs/model.md`` (which pip users do not have), and the paper's corrections.
 
 The equation lines are copied from ``docs/model.md``; a test checks that each
-one still appears there word for word.
+one still appears there word for word. A run on another air-spring geometry
+or static state gets its own section 3 and equilibrium statement
+(:func:`model_equations`, :func:`corrections`, :func:`static_state_text`),
+from the run's parameter set (the ``parameters`` JSON of its Datasets).
 """
 
 from __future__ import annotations
 
-__all__ = ["CORRECTIONS", "EQUATIONS", "MULTISINE_NOTE", "equation_tags"]
+import math
+from collections.abc import Mapping
+from typing import Any
+
+__all__ = ["CORRECTIONS", "EQUATIONS", "MULTISINE_NOTE", "corrections", "equation_tags",
+           "geometry_section", "model_equations", "static_state_text"]
 
 #: (docs/model.md section, its title, the equation lines of it the report uses).
 EQUATIONS: tuple[tuple[int, str, tuple[str, ...]], ...] = (
@@ -81,6 +89,152 @@ MULTISINE_NOTE = (
     "spring and the valve work hardest; each figure's caption gives the numbers) and meet "
     "it again far from it, where the response is nearly linear. For a linear system the "
     "two would coincide.")
+
+
+#: The paper's air spring (Firestone 1T15M-2, Table 1): the affine laws [3.1], [3.2].
+PAPER_GEOMETRY = {"kind": "affine", "volume_slope": 0.05, "volume_intercept": -0.00156,
+                  "area_slope": -0.05, "area_intercept": 0.0573}
+
+#: The paper's design height h_e [m].
+PAPER_DESIGN_HEIGHT = 0.24
+
+
+def _same_numbers(a: Mapping[str, Any], b: Mapping[str, Any]) -> bool:
+    if set(a) != set(b):
+        return False
+    for key in a:
+        x, y = a[key], b[key]
+        if isinstance(x, int | float) and not isinstance(x, bool) \
+                and isinstance(y, int | float) and not isinstance(y, bool):
+            if not math.isclose(float(x), float(y), rel_tol=1e-12, abs_tol=0.0):
+                return False
+        elif x != y:
+            return False
+    return True
+
+
+def _signed(value: float, unit_free: str = "") -> str:
+    return f"{'-' if value < 0 else '+'} {abs(value):.6g}{unit_free}"
+
+
+def geometry_section(geometry: Mapping[str, Any] | None) -> tuple[int, str, tuple[str, ...]]:
+    """Section 3 of :data:`EQUATIONS` for a run's air-spring geometry (its TOML mapping).
+
+    The paper's Firestone 1T15M-2 laws (or ``None``: unknown) give the docs'
+    lines; other affine coefficients give the same laws with the run's
+    numbers; a table gives the interpolation through its heights.
+
+    Parameters
+    ----------
+    geometry : mapping or None
+        ``geometry`` of the parameter mapping (``kind`` ``affine`` or ``table``).
+
+    Returns
+    -------
+    (int, str, tuple of str)
+        Section number, title, equation lines.
+    """
+    paper = next(entry for entry in EQUATIONS if entry[0] == 3)
+    if geometry is None or _same_numbers(dict(geometry), PAPER_GEOMETRY):
+        return paper
+    if geometry.get("kind", "affine") == "affine":
+        full = {**PAPER_GEOMETRY, **geometry}
+        return (3, "Geometry of the air spring (affine laws, this run's coefficients)", (
+            f"[3.1]  V_sp(h)  =  {full['volume_slope']:.6g} h "
+            f"{_signed(full['volume_intercept'])}   [m^3]",
+            f"[3.2]  A_eff(h) =  {full['area_slope']:.6g} h "
+            f"{_signed(full['area_intercept'])}    [m^2]",
+        ))
+    heights = [float(h) for h in geometry.get("height", ())]
+    span = (f"{len(heights)} tabulated heights {heights[0]:.6g}-{heights[-1]:.6g} m"
+            if heights else "the tabulated heights")
+    return (3, "Geometry of the air spring (this run's table, manufacturer data)", (
+        f"[3.1]  V_sp(h)  : piecewise linear through the volumes at the {span}   [m^3]",
+        "[3.2]  A_eff(h) : piecewise linear through the effective areas at the same "
+        "heights   [m^2]",
+        "       (a height outside the table stops the run: no extrapolation)",
+    ))
+
+
+def model_equations(parameters: Mapping[str, Any] | None = None
+                    ) -> tuple[tuple[int, str, tuple[str, ...]], ...]:
+    """:data:`EQUATIONS` with section 3 stated for the run's geometry (:func:`geometry_section`).
+
+    Parameters
+    ----------
+    parameters : mapping, optional
+        The run's parameter set as a mapping (SI); default the paper's.
+    """
+    section = geometry_section((parameters or {}).get("geometry"))
+    return tuple(section if number == 3 else (number, title, lines)
+                 for number, title, lines in EQUATIONS)
+
+
+def _equilibrium(parameters: Mapping[str, Any]) -> tuple[float, float, float] | None:
+    """(h_e [m], V_sp,e [m^3], A_eff(h_e) [m^2]) of a parameter mapping, or None."""
+    from airsusp.errors import ParameterError
+    from airsusp.geometry import geometry_from_mapping
+
+    if "design_height" not in parameters:
+        return None
+    height = float(parameters["design_height"])
+    try:
+        geometry = geometry_from_mapping(parameters.get("geometry") or PAPER_GEOMETRY)
+        volume, _, area = geometry.evaluate(height)
+    except (ParameterError, TypeError, ValueError):
+        return None
+    return height, float(volume), float(area)
+
+
+def corrections(parameters: Mapping[str, Any] | None = None) -> tuple[str, ...]:
+    """:data:`CORRECTIONS`, the equilibrium volume and area stated at the run's h_e and geometry.
+
+    Parameters
+    ----------
+    parameters : mapping, optional
+        The run's parameter set as a mapping (SI); default the paper's.
+    """
+    equilibrium = _equilibrium(parameters) if parameters else None
+    if equilibrium is None:
+        return CORRECTIONS
+    height, volume, area = equilibrium
+    paper = (math.isclose(height, PAPER_DESIGN_HEIGHT, rel_tol=1e-12)
+             and geometry_section(parameters.get("geometry"))[1] == EQUATIONS[2][1])
+    if paper:
+        return CORRECTIONS
+    return (*CORRECTIONS[:-1],
+            f"the equilibrium volume and area come from [3.1], [3.2] at this run's h_e = "
+            f"{height:.6g} m: {volume:.4g} m^3 and {area:.4g} m^2 (the paper's Table 1 "
+            "states its own air spring's values, which its laws [3.1], [3.2] do not give; "
+            "the model always takes them from the geometry)")
+
+
+def static_state_text(parameters: Mapping[str, Any] | None) -> str:
+    """One sentence stating the run's static state (h_e, P_sp,e, V_sp,e, A_eff(h_e), V_r).
+
+    Empty when the mapping does not give them (e.g. a model with one set per axle).
+
+    Parameters
+    ----------
+    parameters : mapping or None
+        The run's parameter set as a mapping (SI).
+    """
+    equilibrium = _equilibrium(parameters) if parameters else None
+    if equilibrium is None or "pressure" not in parameters:
+        return ""
+    height, volume, area = equilibrium
+    text = (f"Static state of this run (its base parameter set; a swept parameter changes "
+            f"it per curve): h_e = {height:.6g} m, P_sp,e = "
+            f"{float(parameters['pressure']) / 1e5:.6g} bar absolute, V_sp,e = V_sp(h_e) = "
+            f"{volume:.4g} m^3, A_e = A_eff(h_e) = {area:.4g} m^2")
+    if "reservoir_volume" in parameters:
+        text += f", V_r = {float(parameters['reservoir_volume']) * 1e3:.6g} L"
+    if "polytropic_index" in parameters:
+        text += f", n = {float(parameters['polytropic_index']):.6g}"
+    if "force_law" in parameters:
+        text += (f", force law `{parameters['force_law']}` "
+                 f"({'[1.4]' if parameters['force_law'] == 'gauge' else '[1.3]'})")
+    return text + "."
 
 
 def equation_tags() -> tuple[str, ...]:

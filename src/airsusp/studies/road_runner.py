@@ -8,9 +8,16 @@ and dropped, so memory is bounded by the engine's block, not by the run
 count. The roads are built on demand and shared by the laws run on them.
 
 The result is an :class:`xarray.Dataset` over (``road``, ``speed``, swept
-parameters, ``law``, ``seed``) with one variable per figure, the failed runs
-(``failed``, ``failure``) and, per law, the mean over the seeds and its 95 %
-Student-t confidence interval (:mod:`airsusp.analysis.statistics`).
+parameters, ``law``, ``seed``) with one variable per figure, each run's
+``status`` (:data:`RUN_STATUSES`: ``ok``, ``sliding``, ``failed``) and,
+per law, the mean over the seeds and its 95 % Student-t confidence interval
+(:mod:`airsusp.analysis.statistics`) over the runs with a result.
+
+A run in which an ideal switching law slides along its switching surface
+(the engine stops it with :class:`~airsusp.errors.ChatteringError`) is a
+result of the study, not a failure: status ``sliding``, the onset time in
+``sliding_onset``, no figures (kept out of the means). A run that leaves the
+physical range is ``failed``.
 """
 
 from __future__ import annotations
@@ -31,11 +38,17 @@ from airsusp.params import PARAMETER_UNITS
 from airsusp.roads import parse_road
 from airsusp.studies.road_spec import RoadStudy
 
-__all__ = ["CONFIDENCE_LEVEL", "ROAD_METRICS", "RoadCases", "failures", "road_chunk",
-           "road_dataset", "run_road_study", "studies_of", "study_metrics"]
+__all__ = ["CONFIDENCE_LEVEL", "ROAD_METRICS", "RUN_STATUSES", "RoadCases", "failures",
+           "road_chunk", "road_dataset", "run_road_study", "sliding_summary", "studies_of",
+           "study_metrics"]
 
 #: Confidence level of the intervals over seeds [-].
 CONFIDENCE_LEVEL = 0.95
+
+#: What became of a run (the ``status`` variable): figures computed; the ideal
+#: valve law slid on its switching surface (stopped at ``sliding_onset``, no
+#: figures); the run left the physical range (``failure`` says why).
+RUN_STATUSES = ("ok", "sliding", "failed")
 
 #: Figures of each run: name -> (unit, description). Names as in ComfortMetrics.
 ROAD_METRICS: dict[str, tuple[str, str]] = {
@@ -212,8 +225,9 @@ def road_chunk(indices: np.ndarray, study: RoadStudy, engine: str = "batch"
     Returns
     -------
     (dict, dict, str, float)
-        The fields ``figures`` (runs x :data:`ROAD_METRICS`) and
-        ``chattered``, the failures by position in the chunk, the worker
+        The fields ``figures`` (runs x :data:`ROAD_METRICS`), ``chattered``
+        (1: the ideal law slid) and ``onset`` (when it began to slide [s],
+        NaN otherwise), the failures by position in the chunk, the worker
         address and the seconds spent [s].
     """
     import time
@@ -226,12 +240,14 @@ def road_chunk(indices: np.ndarray, study: RoadStudy, engine: str = "batch"
     names = study_metrics(study.model)
     figures = np.full((len(chunk), len(names)), np.nan)
     chattered = np.zeros(len(chunk), dtype=np.int64)
+    onset = np.full(len(chunk), np.nan)
     errors: dict[int, Exception] = {}
     for position, result in simulate_many(chunk, study.duration, study.sample_rate,
                                           engine=engine, rtol=study.rtol):
         if isinstance(result, Exception):
             errors[position] = result
-            chattered[position] = int(isinstance(result, ChatteringError))
+            if isinstance(result, ChatteringError):
+                chattered[position], onset[position] = 1, result.time
             continue
         metrics = _figures(comfort_metrics(result, start=study.start,
                                            travel_limit=study.travel_limit), study.model)
@@ -244,7 +260,7 @@ def road_chunk(indices: np.ndarray, study: RoadStudy, engine: str = "batch"
         worker = get_worker().address
     except (ImportError, ValueError):
         worker = "local"
-    return ({"figures": figures, "chattered": chattered}, errors, worker,
+    return ({"figures": figures, "chattered": chattered, "onset": onset}, errors, worker,
             time.perf_counter() - start)
 
 
@@ -257,19 +273,21 @@ def _run_road_study_on(runner, study: RoadStudy, engine: str,
                                      lambda indices: indices, progress)
     shape = study.shape
     values = {name: np.full(shape, np.nan) for name in study_metrics(study.model)}
-    failed = np.zeros(shape, dtype=bool)
-    chattered = np.zeros(shape, dtype=bool)
+    status = np.full(shape, "ok", dtype=object)
+    onset = np.full(shape, np.nan)
     failure = np.full(shape, "", dtype=object)
     for index in range(len(cases)):
         where = cases.grid_index(index)
         if index in errors:
-            failed[where] = True
-            chattered[where] = bool(fields["chattered"][index])
+            sliding = bool(fields["chattered"][index])
+            status[where] = "sliding" if sliding else "failed"
+            if sliding:
+                onset[where] = fields["onset"][index]
             failure[where] = str(errors[index])
             continue
         for column, name in enumerate(values):
             values[name][where] = fields["figures"][index, column]
-    return road_dataset(study, values, failed, chattered, failure, "dask")
+    return road_dataset(study, values, status, onset, failure, "dask")
 
 
 def run_road_study(study: RoadStudy, engine: str | None = None,
@@ -294,11 +312,13 @@ def run_road_study(study: RoadStudy, engine: str | None = None,
     -------
     xarray.Dataset
         Dims (``road``, ``speed``, swept parameters, ``law``, ``seed``): one
-        variable per figure of :data:`ROAD_METRICS` (NaN where the run failed),
-        ``failed`` (bool), ``failure`` (the reason, "" if none), ``chattered``;
-        over every dim but ``seed``: ``<figure>_mean``, ``<figure>_ci_low``,
-        ``<figure>_ci_high`` (95 % Student-t interval of the mean over the seeds
-        that did not fail) and ``valid_seeds``.
+        variable per figure of :data:`ROAD_METRICS` (NaN where the run has no
+        result), ``status`` (:data:`RUN_STATUSES`), ``sliding`` and ``failed``
+        (bool), ``sliding_onset`` [s] (NaN unless sliding), ``failure`` (why the
+        run stopped, "" if it did not); over every dim but ``seed``:
+        ``<figure>_mean``, ``<figure>_ci_low``, ``<figure>_ci_high`` (95 %
+        Student-t interval of the mean over the seeds with a result),
+        ``valid_seeds``, ``sliding_seeds`` and ``failed_seeds``.
     """
     from airsusp.engine.timedomain import simulate_many
 
@@ -307,27 +327,29 @@ def run_road_study(study: RoadStudy, engine: str | None = None,
     cases = RoadCases(study)
     shape = study.shape
     values = {name: np.full(shape, np.nan) for name in study_metrics(study.model)}
-    failed = np.zeros(shape, dtype=bool)
-    chattered = np.zeros(shape, dtype=bool)
+    status = np.full(shape, "ok", dtype=object)
+    onset = np.full(shape, np.nan)
     failure = np.full(shape, "", dtype=object)
     for index, result in simulate_many(cases, study.duration, study.sample_rate,
                                        engine=engine or "batch", rtol=study.rtol,
                                        progress=progress):
         where = cases.grid_index(index)
         if isinstance(result, Exception):
-            failed[where] = True
-            chattered[where] = isinstance(result, ChatteringError)
+            if isinstance(result, ChatteringError):
+                status[where], onset[where] = "sliding", result.time
+            else:
+                status[where] = "failed"
             failure[where] = str(result)
             continue
         metrics = _figures(comfort_metrics(result, start=study.start,
                                            travel_limit=study.travel_limit), study.model)
         for name, value in metrics.items():
             values[name][where] = np.nan if value is None else value
-    return road_dataset(study, values, failed, chattered, failure, engine or "batch")
+    return road_dataset(study, values, status, onset, failure, engine or "batch")
 
 
-def road_dataset(study: RoadStudy, values: dict[str, np.ndarray], failed: np.ndarray,
-                 chattered: np.ndarray, failure: np.ndarray, engine: str) -> xr.Dataset:
+def road_dataset(study: RoadStudy, values: dict[str, np.ndarray], status: np.ndarray,
+                 onset: np.ndarray, failure: np.ndarray, engine: str) -> xr.Dataset:
     """Label the per-run figures and add the statistics over seeds (see :func:`run_road_study`).
 
     Parameters
@@ -336,12 +358,12 @@ def road_dataset(study: RoadStudy, values: dict[str, np.ndarray], failed: np.nda
         The grid [-].
     values : dict
         Figure name -> array over the study's dims [unit of :data:`ROAD_METRICS`].
-    failed : ndarray
-        Whether each run failed.
-    chattered : ndarray
-        Whether each run failed because the ideal valve chatters.
+    status : ndarray of str
+        Each run's status, one of :data:`RUN_STATUSES`.
+    onset : ndarray
+        When a sliding run began to slide [s] (NaN for the others).
     failure : ndarray
-        Each run's failure reason ("" if none).
+        Why each run stopped ("" if it did not).
     engine : str
         Engine name, kept in the attributes.
 
@@ -361,13 +383,33 @@ def road_dataset(study: RoadStudy, values: dict[str, np.ndarray], failed: np.nda
                                     "of the mean over seeds (Student t)")):
             variables[f"{name}_{suffix}"] = (dims[:-1], data, {"units": unit,
                                                                "long_name": f"{name}, {what}"})
-    variables["valid_seeds"] = (dims[:-1], (~failed).sum(axis=-1).astype(np.int64),
-                                {"units": "1", "long_name": "seeds whose run did not fail"})
-    variables["failed"] = (dims, failed, {"long_name": "the run stopped: it left the "
-                                          "physical range or the ideal valve chattered"})
-    variables["chattered"] = (dims, chattered, {"long_name": "the run stopped because the "
-                                                "ideal valve chatters (sliding mode)"})
-    variables["failure"] = (dims, failure.astype(str), {"long_name": "why the run failed "
+    status = np.asarray(status, dtype=str)
+    unknown = set(np.unique(status)) - set(RUN_STATUSES)
+    if unknown:
+        raise ValueError(f"run status {sorted(unknown)[0]!r}: not one of {RUN_STATUSES}")
+    sliding, failed = status == "sliding", status == "failed"
+    for name, data, what in (("valid_seeds", status == "ok", "seeds whose run has a result "
+                              "(neither sliding nor failed): the means' sample"),
+                             ("sliding_seeds", sliding, "seeds whose ideal valve law slid "
+                              "(kept out of the means)"),
+                             ("failed_seeds", failed, "seeds whose run left the physical "
+                              "range")):
+        variables[name] = (dims[:-1], data.sum(axis=-1).astype(np.int64),
+                           {"units": "1", "long_name": what})
+    variables["status"] = (dims, status, {
+        "long_name": "what became of the run", "flag_values": " ".join(RUN_STATUSES),
+        "flag_meanings": "ok: figures computed; sliding: the ideal valve law slid on its "
+                         "switching surface (chattering, Zeno), the run stopped at "
+                         "sliding_onset, no figures; failed: the run left the physical "
+                         "range (see failure)"})
+    variables["sliding"] = (dims, sliding, {"long_name": "the ideal valve law slid on its "
+                                            "switching surface (status sliding)"})
+    variables["sliding_onset"] = (dims, np.asarray(onset, dtype=float), {
+        "units": "s", "long_name": "time at which the ideal valve law began to slide (NaN: "
+        "it did not)"})
+    variables["failed"] = (dims, failed, {"long_name": "the run left the physical range "
+                                          "(status failed)"})
+    variables["failure"] = (dims, failure.astype(str), {"long_name": "why the run stopped "
                                                         "(empty: it did not)"})
     dataset = xr.Dataset(variables, coords=_coords(study))
     dataset.attrs.update({
@@ -388,14 +430,16 @@ def road_dataset(study: RoadStudy, values: dict[str, np.ndarray], failed: np.nda
         "parameters_note": "base parameter set (SI); each run changes only the swept "
                            "parameters and, for a fixed valve, valve_diameter (coordinates)",
         "conventions": "SI units; metrics over time >= start_s; statistics over the seeds "
-                       "that did not fail",
+                       "whose run has a result (status ok)",
         "study_toml": study.source,
     })
     return dataset
 
 
 def failures(dataset: xr.Dataset) -> list[str]:
-    """One line per failed run: its coordinates and the reason.
+    """One line per failed run (left the physical range): its coordinates and the reason.
+
+    Sliding runs are not failures (:func:`sliding_summary`).
 
     Parameters
     ----------
@@ -416,6 +460,38 @@ def failures(dataset: xr.Dataset) -> list[str]:
                           else f"{dim}={value}")
         lines.append(", ".join(labels) + ": " + str(dataset["failure"].values[index]))
     return lines
+
+
+def sliding_summary(dataset: xr.Dataset) -> str | None:
+    """One line on the sliding runs of a study, or None without any.
+
+    E.g. ``the add law slides (chatters) in 177 of 2340 runs (onset 0.8-12.1
+    s); kept out of the means, see sliding in the table``; several laws are
+    named one by one in the same line.
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        :func:`run_road_study` output.
+    """
+    sliding = dataset["sliding"].transpose("law", ...).values
+    onset = dataset["sliding_onset"].transpose("law", ...).values
+    total = int(dataset["sliding"].size)
+    parts = []
+    for i, law in enumerate(str(v) for v in dataset["law"].values):
+        count = int(sliding[i].sum())
+        if not count:
+            continue
+        times = onset[i][sliding[i]]
+        times = times[np.isfinite(times)]
+        span = "" if not times.size else (
+            f" (onset {times.min():.3g} s)" if times.min() == times.max()
+            else f" (onset {times.min():.3g}-{times.max():.3g} s)")
+        parts.append(f"{law} law slides (chatters) in {count} of {total} runs{span}")
+    if not parts:
+        return None
+    return ("the " + "; the ".join(parts) + "; kept out of the means, see sliding in the "
+            "table")
 
 
 def studies_of(studies: Sequence) -> tuple[list, list[RoadStudy]]:
