@@ -465,7 +465,7 @@ def failures(dataset: xr.Dataset) -> list[str]:
 def sliding_summary(dataset: xr.Dataset) -> str | None:
     """One line on the sliding runs of a study, or None without any.
 
-    E.g. ``the add law slides (chatters) in 177 of 2340 runs (onset 0.8-12.1
+    Of the form ``the add law slides (chatters) in N of M runs (onset A-B
     s); kept out of the means, see sliding in the table``; several laws are
     named one by one in the same line.
 
