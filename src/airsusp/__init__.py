@@ -6,8 +6,8 @@ with its misprints corrected (see docs/model.md), and extends it.
 
 from typing import TYPE_CHECKING
 
-# First: point numba's kernel cache at a folder keyed by the package's sources
-# (before any compiled function is defined).
+# First: numba's kernel cache, keyed on what each kernel compiles (before any
+# compiled function is defined).
 from airsusp import _numba_cache  # noqa: F401, I001
 from airsusp._lazy import lazy_exports
 
@@ -42,6 +42,7 @@ if TYPE_CHECKING:
     from airsusp.result import SimulationResult
     from airsusp.roads import bump_road, iso8608_profile, iso8608_psd, parse_road, step_road
     from airsusp.simulation import simulate
+    from airsusp.system import System
     from airsusp.studies import RoadStudy, Study, SweepAxis, load_study, run_studies, sweep
     from airsusp.vehicle_params import HalfCarParameters
 
@@ -67,6 +68,7 @@ __all__ = [
     "Sine",
     "Study",
     "SweepAxis",
+    "System",
     "SteadyOptions",
     "SteadyState",
     "TabulatedGeometry",
