@@ -138,6 +138,9 @@ def main() -> None:
     everything = ["tf", "simulate", "reproduce", "compare", "compile-all", "edits"]
     parser.add_argument("--only", nargs="+", choices=everything, default=everything)
     parser.add_argument("--baseline", help="git commit to measure beside this tree")
+    parser.add_argument("--write", type=Path, metavar="MD",
+                        help="also write the figures as a section of this Markdown file "
+                             "(docs/benchmarks.md), replacing the section's previous figures")
     options = parser.parse_args()
     only = set(options.only)
     here = _figures(ROOT / "src", only)
@@ -162,6 +165,41 @@ def main() -> None:
         for name, figure in base.items():
             print(f"{name:<38} {figure['wall_s']:8.2f} "
                   f"{figure.get('compile_s', float('nan')):10.2f} {figure['cpu_s']:8.1f}")
+    if options.write:
+        _write_section(options.write, here, base, options.baseline)
+
+
+SECTION = "## Compile and start-up (bench/compile.py)"
+
+
+def _write_section(path: Path, here: dict, base: dict | None, ref: str | None) -> None:
+    """Replace (or append) this script's section of a Markdown file with the figures."""
+    import platform
+
+    cpu = next((line.split(":", 1)[1].strip() for line in
+                Path("/proc/cpuinfo").read_text().splitlines()
+                if line.startswith("model name")), platform.processor()) \
+        if Path("/proc/cpuinfo").exists() else platform.processor()
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    lines = [SECTION, "",
+             f"{time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores ({cpu}), Python "
+             f"{platform.python_version()}, load average {load:.1f} at the end; "
+             f"`python bench/compile.py{' --baseline ' + ref if ref else ''}`.", "",
+             "| figure | wall [s] | compile [s] | CPU [s] | kernels compiled |"
+             + (f" wall, {ref} [s] |" if base else ""),
+             "|---|---|---|---|---|" + ("---|" if base else "")]
+    for name, figure in here.items():
+        row = (f"| {name} | {figure['wall_s']:.2f} | {figure.get('compile_s', float('nan')):.2f}"
+               f" | {figure['cpu_s']:.1f} | {figure.get('compiled', '')} |")
+        if base:
+            row += f" {base[name]['wall_s']:.2f} |" if name in base else " |"
+        lines.append(row)
+    text = path.read_text() if path.exists() else "# Benchmarks\n"
+    start = text.find(SECTION)
+    if start >= 0:
+        end = text.find("\n## ", start + len(SECTION))
+        text = text[:start] + text[end + 1:] if end >= 0 else text[:start]
+    path.write_text(text.rstrip("\n") + "\n\n" + "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":
