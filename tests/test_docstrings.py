@@ -14,7 +14,7 @@ MODULES = [
     "airsusp.control", "airsusp.models.suspension", "airsusp.roads",
     "airsusp.analysis.comfort", "airsusp.analysis.linear", "airsusp.analysis.spring_rate",
     "airsusp.analysis.resonance", "airsusp.analysis.frequency_response",
-    "airsusp.analysis.statistics", "airsusp.analysis.dissipation",
+    "airsusp.analysis.statistics", "airsusp.physics.dissipation",
     "airsusp.analysis.sample_outputs", "airsusp.studies.road_runner",
     "airsusp.studies.road_output", "airsusp.studies.road_spec",
     "airsusp.analysis.floquet", "airsusp.analysis.continuation",

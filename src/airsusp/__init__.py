@@ -10,6 +10,8 @@ from typing import TYPE_CHECKING
 # (before any compiled function is defined).
 from airsusp import _numba_cache  # noqa: F401, I001
 from airsusp._lazy import lazy_exports
+from airsusp._parameter_checks import install_check
+from airsusp._version import __version__ as __version__
 
 # The public API, imported on first use (PEP 562): ``import airsusp`` stays
 # cheap, ``airsusp.simulate`` imports what it needs. The imports below are the
@@ -44,8 +46,6 @@ if TYPE_CHECKING:
     from airsusp.simulation import simulate
     from airsusp.studies import RoadStudy, Study, SweepAxis, load_study, run_studies, sweep
     from airsusp.vehicle_params import HalfCarParameters
-
-__version__ = "0.1.0"
 
 __all__ = [
     "AffineGeometry",
@@ -99,3 +99,11 @@ __all__ = [
 ]
 
 __getattr__, __dir__ = lazy_exports(__name__)
+
+
+@install_check
+def _warn_implausible(params, **options) -> None:
+    """A new parameter set's plausibility warnings (airsusp._parameter_checks says why here)."""
+    from airsusp.plausibility import warn_implausible
+
+    warn_implausible(params, **options)

@@ -37,6 +37,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from airsusp._version import __version__
 from airsusp.errors import ParameterError
 
 __all__ = ["MANIFEST", "ResultsFolder", "check_output_file", "check_parent_writable",
@@ -263,8 +264,6 @@ class ResultsFolder:
         dict
             The manifest written.
         """
-        from airsusp import __version__
-
         self.check()
         parent = self.path.parent
         parent.mkdir(parents=True, exist_ok=True)

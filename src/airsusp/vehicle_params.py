@@ -27,16 +27,17 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+from airsusp._parameter_checks import run_checks
 from airsusp.errors import ParameterError, unknown_name
 from airsusp.geometry import AFFINE_KEYS, finite_number, parse_finite
-from airsusp.params import (
+from airsusp.quarter_params import (
     PARAMETER_UNITS,
     SCALAR_NAMES,
     Parameters,
-    _from_mapping,
-    apply_overrides,
+    apply_quarter_overrides,
     check_keywords,
-    parameters_to_mapping,
+    parameters_from_mapping,
+    quarter_to_mapping,
 )
 
 __all__ = [
@@ -165,9 +166,7 @@ class HalfCarParameters:
                                          f"{self.interconnect_diameter!r} m: one circuit at "
                                          f"rest at equilibrium; --set {name}=... sets both)")
         # Legal but implausible body values (the axles warn for theirs when built).
-        from airsusp.plausibility import warn_implausible
-
-        warn_implausible(self, balance=False, axles=False)
+        run_checks(self, balance=False, axles=False)
 
     # Derived quantities --------------------------------------------------------------
     @property
@@ -281,7 +280,7 @@ def halfcar_to_mapping(params: HalfCarParameters) -> dict[str, Any]:
     """
     data: dict[str, Any] = {name: getattr(params, name) for name in BODY_NAMES}
     for axle in AXLES:
-        table = parameters_to_mapping(getattr(params, axle))
+        table = quarter_to_mapping(getattr(params, axle))
         del table["mass"]
         data[axle] = table
     return data
@@ -318,7 +317,7 @@ def _axle_from_table(axle: str, base: Parameters, data: dict[str, Any], where: s
                                [f"{axle}.{n}" for n in AXLE_NAMES + ("geometry",)],
                                f"[{axle}] of {where}")
     try:
-        return _from_mapping(base, data, f"[{axle}] of {where}")
+        return parameters_from_mapping(base, data, f"[{axle}] of {where}")
     except ParameterError as exc:
         raise _prefixed(axle, exc) from None
 
@@ -414,7 +413,7 @@ def apply_halfcar_overrides(params: HalfCarParameters, overrides: list[str] | tu
     for axle in AXLES:
         if per_axle[axle]:
             try:
-                axles[axle] = apply_overrides(getattr(params, axle), per_axle[axle])
+                axles[axle] = apply_quarter_overrides(getattr(params, axle), per_axle[axle])
             except ParameterError as exc:
                 raise _prefixed(axle, exc) from None
     return dataclasses.replace(params, **body, **axles)

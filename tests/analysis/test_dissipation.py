@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from airsusp.analysis.dissipation import throttling_power
-from airsusp.params import GAS_CONSTANT_AIR
+from airsusp.physics.constants import GAS_CONSTANT_AIR
 
 
 def test_value_symmetry_and_zero_at_equal_pressures():

@@ -151,8 +151,8 @@ def test_interconnect_power_is_the_throttling_of_the_flow_that_moves_the_air():
     from scipy.integrate import cumulative_trapezoid
 
     from airsusp.analysis.comfort import comfort_metrics
-    from airsusp.analysis.dissipation import throttling_power
     from airsusp.models.halfcar import _interconnect_flows, halfcar_pack
+    from airsusp.physics.dissipation import throttling_power
 
     car = HalfCarParameters().replace(interconnect_diameter=0.004, **{
         "front.valve_diameter": 0.0, "rear.valve_diameter": 0.0})

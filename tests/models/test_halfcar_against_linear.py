@@ -5,7 +5,7 @@ Reference: the closed-form linear model of the half car
 response by :func:`airsusp.analysis.modal.state_space_response`), derived
 independently of the compiled right-hand side; and the same closed form with
 each orifice at its describing-function conductance
-(:func:`airsusp.models.halfcar_linear.halfcar_describing_response`).
+(:func:`airsusp.analysis.halfcar_describing.halfcar_describing_response`).
 
 What limits the agreement (measured, 1.3 Hz, preset ``halfcar-passenger-car``,
 docs/halfcar.md section 7): the regularised orifice law (docs/model.md
@@ -35,12 +35,13 @@ small-signal closed form falls linearly with the road amplitude:
 import numpy as np
 import pytest
 
+from airsusp.analysis.halfcar_describing import halfcar_describing_response
 from airsusp.analysis.modal import state_space_response
 from airsusp.engine.batch import BatchOptions, solve_batch
 from airsusp.engine.cases import Case, axle_tracks
 from airsusp.excitation import Sine
 from airsusp.models import get_model
-from airsusp.models.halfcar_linear import halfcar_describing_response, halfcar_linear_system
+from airsusp.models.halfcar_linear import halfcar_linear_system
 from airsusp.params import load_preset
 
 HALFCAR = get_model("halfcar")

@@ -7,6 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from airsusp.analysis.halfcar_describing import (
+    halfcar_describing_modes,
+    halfcar_describing_response,
+)
 from airsusp.analysis.linear import (
     air_spring_complex_stiffness,
     linearise_air_spring,
@@ -19,8 +23,6 @@ from airsusp.models.halfcar_linear import (
     air_stiffness_matrix,
     axle_input_weights,
     halfcar_conductances,
-    halfcar_describing_modes,
-    halfcar_describing_response,
     halfcar_linear_system,
 )
 from airsusp.models.quarter2 import quarter2_linear_response

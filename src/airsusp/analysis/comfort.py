@@ -45,12 +45,12 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from airsusp.analysis.dissipation import throttling_power
 from airsusp.analysis.sample_outputs import run_parameters, sample_axles, sample_outputs
 from airsusp.errors import ParameterError
 from airsusp.models import get_model
 from airsusp.models.registry import DEFAULT_ROAD_MODEL
 from airsusp.params import Parameters
+from airsusp.physics.dissipation import throttling_power
 
 __all__ = [
     "COMFORT_UNITS",
@@ -436,7 +436,7 @@ class ComfortMetrics:
     mean_orifice_power : float
         Time mean of the power the orifice flow dissipates,
         ``|m_dot| R T_e ln(P_u/P_d)`` [W]
-        (:func:`airsusp.analysis.dissipation.throttling_power`).
+        (:func:`airsusp.physics.dissipation.throttling_power`).
     peak_orifice_power : float
         Its largest value over the evaluated span [W].
     """

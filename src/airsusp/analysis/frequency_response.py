@@ -50,6 +50,7 @@ from airsusp.engine.cases import Case, SteadyOptions, SteadyState
 from airsusp.errors import ParameterError, require_type
 from airsusp.excitation import Multisine, Sine
 from airsusp.models import get_model
+from airsusp.models.linearisation import validate_frequencies
 from airsusp.models.registry import DEFAULT_MODEL
 from airsusp.params import Parameters
 
@@ -61,35 +62,6 @@ if TYPE_CHECKING:
 __all__ = ["FrequencyResponse", "frequency_response", "validate_frequencies"]
 
 METHODS = ("stepped", "multisine")
-
-
-def validate_frequencies(frequency: float | Sequence[float] | np.ndarray) -> np.ndarray:
-    """Frequencies as a 1-D float array, each finite and > 0 [Hz].
-
-    Parameters
-    ----------
-    frequency : float or sequence of float
-        Frequencies [Hz].
-
-    Returns
-    -------
-    ndarray
-        The frequencies [Hz]; ParameterError for an empty, non-finite or
-        non-positive entry.
-    """
-    if isinstance(frequency, str | bytes | bool):
-        raise ParameterError("frequency", frequency, "one or more frequencies > 0 [Hz]")
-    try:
-        values = np.atleast_1d(np.asarray(frequency, dtype=float))
-    except (TypeError, ValueError):
-        raise ParameterError("frequency", frequency,
-                             "one or more frequencies > 0 [Hz]") from None
-    if values.ndim != 1 or values.size == 0:
-        raise ParameterError("frequency", frequency, "one or more frequencies > 0 [Hz]")
-    for f in values:
-        if not np.isfinite(f) or f <= 0:
-            raise ParameterError("frequency", float(f), "a finite frequency > 0 [Hz]")
-    return values
 
 
 def frequency_response(params: Parameters, frequency: float | Sequence[float] | np.ndarray

@@ -6,6 +6,8 @@ import sys
 
 import typer
 
+from airsusp._version import __version__
+
 __all__ = ["app"]
 
 app = typer.Typer(
@@ -21,8 +23,6 @@ app = typer.Typer(
 
 def _print_version(value: bool) -> None:
     if value:
-        from airsusp import __version__
-
         sys.stdout.write(f"airsusp {__version__}\n")
         raise typer.Exit()
 

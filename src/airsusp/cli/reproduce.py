@@ -11,6 +11,7 @@ from pathlib import Path
 
 import typer
 
+from airsusp._version import __version__
 from airsusp.cli import cluster
 from airsusp.cli.app import app
 from airsusp.cli.common import (
@@ -112,7 +113,6 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
         raise ParameterError("STUDY", ", ".join(repeated), "each study once (distinct names)")
     folder = ResultsFolder(out, overwrite=overwrite)
     folder.check()
-    from airsusp import __version__
     from airsusp.report import render_outputs
     from airsusp.studies.runner import count_runs, run_studies
 

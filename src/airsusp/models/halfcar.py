@@ -44,6 +44,7 @@ from airsusp.models.invariants import (
     circuit_air_masses,
 )
 from airsusp.models.suspension import suspension_element
+from airsusp.physics.dissipation import throttling_power
 from airsusp.physics.gas import spring_pressure_rate
 from airsusp.physics.geometry import interpolate_geometry
 from airsusp.physics.orifice import orifice_mass_flow
@@ -164,7 +165,7 @@ def halfcar_conduit_power(states, params) -> np.ndarray:
     """Power the front-rear interconnect orifice dissipates at each sample [W].
 
     ``|m_dot_i| R T_e ln(P_u / P_d)`` (docs/model.md section 9's throttling
-    power, :func:`airsusp.analysis.dissipation.throttling_power`) of the
+    power, :func:`airsusp.physics.dissipation.throttling_power`) of the
     interconnect flow between the two springs, the orifice law of the
     model's right-hand side (docs/model.md section 12); zero without an
     interconnect (``interconnect_diameter`` 0). Its ``ModelSpec.conduit_power``.
@@ -182,8 +183,6 @@ def halfcar_conduit_power(states, params) -> np.ndarray:
     ndarray
         Dissipated power [W], >= 0, one per sample.
     """
-    from airsusp.analysis.dissipation import throttling_power
-
     front = np.ascontiguousarray(states["front_spring_pressure"], dtype=float)
     rear = np.ascontiguousarray(states["rear_spring_pressure"], dtype=float)
     if params.interconnect_diameter == 0.0:

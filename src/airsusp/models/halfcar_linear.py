@@ -43,6 +43,11 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from airsusp.errors import ParameterError
+from airsusp.models.linearisation import (
+    linearise_air_spring,
+    orifice_small_signal_conductance,
+    validate_frequencies,
+)
 from airsusp.models.state_space import AXLE_INPUTS, LinearSystem, input_weights
 from airsusp.params import Parameters
 from airsusp.vehicle_params import AXLES, HalfCarParameters
@@ -55,9 +60,8 @@ __all__ = [
     "air_stiffness_matrix",
     "axle_input_weights",
     "halfcar_conductances",
-    "halfcar_describing_modes",
-    "halfcar_describing_response",
     "halfcar_linear_system",
+    "orifice_parameters",
     "pneumatic_network",
 ]
 
@@ -95,8 +99,6 @@ OUTPUT_NAMES = tuple(name for name, _ in OUTPUTS)
 
 
 def _valve_conductance(params: Parameters, diameter: float) -> float:
-    from airsusp.analysis.linear import orifice_small_signal_conductance
-
     return orifice_small_signal_conductance(params, diameter)
 
 
@@ -173,8 +175,6 @@ def halfcar_conductances(car: HalfCarParameters,
 
 def _axle_air(params: Parameters) -> tuple[float, float, float, float, float]:
     """(A_e [m^2], rho_e V' [kg/m], K_A [N/m], C_s, C_r [kg/Pa]) of one axle."""
-    from airsusp.analysis.linear import linearise_air_spring
-
     spring = linearise_air_spring(params)
     on = params.air_spring == "on"
     return (spring.effective_area if on else 0.0,
@@ -273,8 +273,6 @@ def air_stiffness_matrix(car: HalfCarParameters, frequency: float | Sequence[flo
     ndarray of complex, shape (len(f), 2, 2)
         K(f) [N/m].
     """
-    from airsusp.analysis.frequency_response import validate_frequencies
-
     frequencies = validate_frequencies(frequency)
     conductances = halfcar_conductances(car, conductance, interconnect_conductance)
     _, capacitance, laplacian, coupling, force, area_stiffness = pneumatic_network(
@@ -426,172 +424,12 @@ def axle_input_weights(car: HalfCarParameters, frequency: np.ndarray, axle_input
     return input_weights((0.0, car.wheelbase), frequency, axle_input, speed)
 
 
-def _orifice_parameters(car: HalfCarParameters) -> dict[str, tuple[Parameters, float]]:
+def orifice_parameters(car: HalfCarParameters) -> dict[str, tuple[Parameters, float]]:
+    """Each orifice's quarter-car set (C_d, eps, pressure ...) and diameter [m], by name.
+
+    The interconnect's set is the front axle's with the interconnect's
+    discharge coefficient and ``orifice_eps``.
+    """
     return {"front_valve": (car.front, car.front.valve_diameter),
             "rear_valve": (car.rear, car.rear.valve_diameter),
             "interconnect": (_interconnect_parameters(car), car.interconnect_diameter)}
-
-
-def halfcar_describing_response(car: HalfCarParameters,
-                                frequency: float | Sequence[float] | np.ndarray,
-                                amplitude: float, axle_input: str = "heave",
-                                speed: float | None = None, tolerance: float = 1e-9,
-                                iterations: int = 200
-                                ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Frequency response with each orifice at its describing-function conductance.
-
-    At each frequency the three conductances are made consistent with the
-    pressure differences the motion itself drives across them, for a front
-    road amplitude ``amplitude`` (the quarter car's ``conductance =
-    "describing"``, :func:`airsusp.analysis.linear.orifice_describing_conductance`,
-    here for three orifices at once)::
-
-        G_k = G_eq,k(|dP_k(G)| amplitude),   k = front valve, rear valve, interconnect
-
-    solved for log |dP_k| by scipy's hybrid Powell method from the
-    small-signal solution (a halving fixed-point iteration if it fails). A
-    pressure difference below 1e-9 P_sp,e (e.g. the interconnect of a
-    symmetric car in heave) keeps the small-signal slope.
-
-    Parameters
-    ----------
-    car : HalfCarParameters
-        The half car.
-    frequency : float or array of float
-        Frequencies f [Hz], > 0.
-    amplitude : float
-        Front road displacement amplitude [m], > 0.
-    axle_input : str
-        ``heave``, ``pitch`` or ``road`` (:func:`axle_input_weights`).
-    speed : float, optional
-        Forward speed [m/s] for ``road``.
-    tolerance : float
-        Convergence of log |dP_k| [-].
-    iterations : int
-        Most fixed-point steps per frequency, if the root finder fails [-].
-
-    Returns
-    -------
-    responses : dict of str to ndarray of complex
-        Every output of :func:`halfcar_linear_system` per unit front input.
-    conductances : dict of str to ndarray
-        The consistent G of each orifice at each frequency [kg/(s Pa)].
-    """
-    from scipy.optimize import root
-
-    from airsusp.analysis.frequency_response import validate_frequencies
-    from airsusp.analysis.linear import orifice_describing_conductance
-    from airsusp.analysis.modal import state_space_response
-
-    frequencies = validate_frequencies(frequency)
-    if not (np.isfinite(amplitude) and amplitude > 0):
-        raise ParameterError("amplitude", amplitude, "> 0 [m]")
-    orifices = _orifice_parameters(car)
-    small = halfcar_conductances(car)
-    weights = axle_input_weights(car, frequencies, axle_input, speed)
-    responses = {name: np.empty(frequencies.size, dtype=complex) for name in OUTPUT_NAMES}
-    conductances = {name: np.empty(frequencies.size) for name in ORIFICE_NAMES}
-
-    active = [name for name in ORIFICE_NAMES if orifices[name][1] > 0]
-
-    def conductances_at(log_differences: np.ndarray) -> dict[str, float]:
-        values = {name: 0.0 for name in ORIFICE_NAMES}
-        for name, log_difference in zip(active, log_differences, strict=True):
-            params, diameter = orifices[name]
-            difference = math.exp(min(log_difference, 700.0))
-            values[name] = (small[name] if difference < 1e-9 * params.pressure
-                            else orifice_describing_conductance(
-                                params, min(difference, 1.9 * params.pressure), diameter))
-        return values
-
-    for index in range(frequencies.size):
-        f = frequencies[index:index + 1]
-        u = weights[index:index + 1]
-
-        def solve(values: dict[str, float], f: np.ndarray = f, u: np.ndarray = u
-                  ) -> dict[str, np.ndarray]:
-            return state_space_response(halfcar_linear_system(car, values), f, u)
-
-        def log_differences(result: dict[str, np.ndarray]) -> np.ndarray:
-            return np.log([max(abs(result[ORIFICE_DIFFERENCES[name]][0]) * amplitude, 1e-300)
-                           for name in active])
-
-        def mismatch(logs: np.ndarray) -> np.ndarray:
-            return log_differences(solve(conductances_at(logs))) - logs
-
-        logs = log_differences(solve(small))
-        if active:
-            solution = root(mismatch, logs, method="hybr", tol=tolerance)
-            if solution.success:
-                logs = solution.x
-            else:  # plain fixed-point iteration, halving each step
-                for _ in range(int(iterations)):
-                    step = 0.5 * mismatch(logs)
-                    logs = logs + step
-                    if np.max(np.abs(step)) < tolerance:
-                        break
-        values = conductances_at(logs) if active else dict(small)
-        result = solve(values)
-        for name in OUTPUT_NAMES:
-            responses[name][index] = result[name][0]
-        for name in ORIFICE_NAMES:
-            conductances[name][index] = values[name]
-    return responses, conductances
-
-
-#: The rig input that excites each body mode (its describing-function motion).
-MODE_INPUTS = {"bounce": "heave", "pitch": "pitch"}
-
-
-def halfcar_describing_modes(car: HalfCarParameters, amplitude: float,
-                             tolerance: float = 1e-8, iterations: int = 30) -> dict:
-    """Bounce and pitch modes with the orifices linearised at a road amplitude.
-
-    For each body mode: the describing-function conductances
-    (:func:`halfcar_describing_response`) of the rig input that excites it
-    (bounce: heave, pitch: anti-phase), at its own natural frequency, which
-    is itself the mode's of those conductances: ``f = f_n(G(f))``, iterated
-    from the small-signal mode.
-
-    Parameters
-    ----------
-    car : HalfCarParameters
-        The half car.
-    amplitude : float
-        Front road displacement amplitude [m], > 0.
-    tolerance : float
-        Relative convergence of f_n [-].
-    iterations : int
-        Most iterations [-].
-
-    Returns
-    -------
-    dict of str to (Mode, dict of str to float)
-        ``bounce`` and ``pitch``: the mode and the orifices' conductances
-        [kg/(s Pa)] it was found with (a mode missing, e.g. overdamped, is left out).
-    """
-    from airsusp.analysis.modal import modal_analysis
-
-    def find(modes, label):
-        return next((m for m in modes if m.label == label), None)
-
-    result = {}
-    start = modal_analysis(halfcar_linear_system(car))
-    for label, axle_input in MODE_INPUTS.items():
-        mode = find(start, label)
-        values = halfcar_conductances(car)
-        for _ in range(int(iterations)):
-            if mode is None:
-                break
-            _, found = halfcar_describing_response(car, [mode.frequency], amplitude,
-                                                   axle_input)
-            values = {name: float(found[name][0]) for name in ORIFICE_NAMES}
-            new = find(modal_analysis(halfcar_linear_system(car, values)), label)
-            converged = new is not None and abs(new.frequency - mode.frequency) <= (
-                tolerance * mode.frequency)
-            mode = new
-            if converged:
-                break
-        if mode is not None:
-            result[label] = (mode, values)
-    return result

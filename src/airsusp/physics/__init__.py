@@ -2,7 +2,10 @@
 
 Every function here is compiled with numba (``njit``) so that the scipy
 reference path and the compiled batch engine call the very same code.
-Each is callable from Python with scalar arguments.
+Each is callable from Python with scalar arguments. The one exception,
+:mod:`airsusp.physics.dissipation` (the orifice's throttling power), is
+numpy on sampled states: a model's conduit power and the comfort measures
+compute it after a run.
 """
 
 from airsusp.physics.constants import (

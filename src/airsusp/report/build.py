@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from airsusp._version import __version__
 from airsusp.params import PARAMETER_UNITS, load_preset, parameters_to_mapping
 from airsusp.report.claims import Assessment, Claim, evaluate_claims, valve_optimum
 from airsusp.report.document import (
@@ -488,8 +489,6 @@ def build_report(datasets: Mapping[str, xr.Dataset], figures: Mapping[str, bytes
     -------
     (Document, list of (Claim, Assessment))
     """
-    from airsusp import __version__
-
     figures = figures or {}
     meta = dict(meta or {})
     version = str(meta.get("airsusp", __version__))

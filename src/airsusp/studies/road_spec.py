@@ -53,7 +53,15 @@ from airsusp.errors import ParameterError
 from airsusp.models import MODELS
 from airsusp.params import Parameters
 from airsusp.roads import DEFAULT_BAND, ISO8608_CLASSES, ROAD_SYNTAX, parse_road
-from airsusp.studies.spec import SweepAxis
+from airsusp.studies.schema import (
+    NAME_PATTERN,
+    STUDY_KEYS,
+    SweepAxis,
+    base_parameters,
+    check_keys,
+    sweep_axes,
+    table_text,
+)
 
 __all__ = ["ROAD_FADE_IN", "RoadStudy", "road_study_from_mapping"]
 
@@ -168,9 +176,7 @@ class RoadStudy:
     kind = "road"
 
     def __post_init__(self) -> None:
-        from airsusp.studies.spec import _NAME_PATTERN
-
-        if not isinstance(self.name, str) or not _NAME_PATTERN.match(self.name):
+        if not isinstance(self.name, str) or not NAME_PATTERN.match(self.name):
             raise ParameterError("study.name", self.name,
                                  "an identifier: a letter, then letters, digits or '_'")
         if self.model not in MODELS:
@@ -325,18 +331,16 @@ def road_study_from_mapping(document: dict[str, Any], source: str = "") -> RoadS
         Any unknown or invalid key raises :class:`ParameterError` naming it
         (``road.speeds`` ...).
     """
-    from airsusp.studies.spec import _TABLE_KEYS, _base_parameters, _check_keys, _sweep_axes, _text
-
     for key in document:
         if key not in ("study", "parameters", "geometry", "sweep", "road", "control"):
             raise ParameterError(key, document[key], "one of the tables of a road study: "
                                  "[study], [parameters], [geometry], [[sweep]], [road], "
                                  "[control]")
-    study = _check_keys(document["study"], _TABLE_KEYS["study"], "study")
+    study = check_keys(document["study"], STUDY_KEYS, "study")
     if "name" not in study:
         raise ParameterError("study.name", None, "an identifier, e.g. name = \"my_study\"")
-    road = _check_keys(document.get("road", {}), _ROAD_KEYS, "road")
-    control = _check_keys(document.get("control", {}), _CONTROL_KEYS, "control")
+    road = check_keys(document.get("road", {}), _ROAD_KEYS, "road")
+    control = check_keys(document.get("control", {}), _CONTROL_KEYS, "control")
     for key in ("speeds", "seeds", "duration"):
         if key not in road:
             raise ParameterError(f"road.{key}", None, "required in [road]")
@@ -365,9 +369,9 @@ def road_study_from_mapping(document: dict[str, Any], source: str = "") -> RoadS
             travel_limit=road.get("travel_limit", 0.05),
             laws=None if laws is None else tuple(laws),
             valves=control.get("valves", DEFAULT_VALVES),
-            axes=_sweep_axes(document), base=_base_parameters(document, study),
-            model=_text(study, "model", "study", "quarter2"), rtol=road.get("rtol", 1e-6),
-            title=_text(study, "title", "study"), description=_text(study, "description",
+            axes=sweep_axes(document), base=base_parameters(document, study),
+            model=table_text(study, "model", "study", "quarter2"), rtol=road.get("rtol", 1e-6),
+            title=table_text(study, "title", "study"), description=table_text(study, "description",
                                                                    "study"),
             source=source)
     except ParameterError as exc:

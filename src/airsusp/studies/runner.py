@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from airsusp._version import __version__
 from airsusp.analysis.resonance import resonance_dataset
 from airsusp.engine.cases import Case, SteadyOptions, SteadyState
 from airsusp.engine.dispatch import run_steady_states
@@ -85,8 +86,6 @@ def store_key(studies: Sequence[Any]) -> dict[str, str]:
     Any study kind (frequency grids, road studies).
     """
     import hashlib
-
-    from airsusp import __version__
 
     digests = []
     for study in studies:

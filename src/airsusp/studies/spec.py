@@ -43,7 +43,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import re
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -55,16 +54,20 @@ import numpy as np
 from airsusp.control import CONTROLLERS
 from airsusp.errors import ParameterError
 from airsusp.excitation import Multisine
-from airsusp.geometry import geometry_from_mapping
 from airsusp.models import MODELS
-from airsusp.params import (
-    PARAMETER_UNITS,
-    SCALAR_NAMES,
-    STRING_NAMES,
-    Parameters,
-    load_preset,
-)
+from airsusp.params import Parameters
 from airsusp.sizes import check_frequencies
+from airsusp.studies.schema import (
+    DISPLAY_UNITS,
+    NAME_PATTERN,
+    STUDY_KEYS,
+    STUDY_KINDS,
+    SweepAxis,
+    base_parameters,
+    check_keys,
+    sweep_axes,
+    table_text,
+)
 from airsusp.tomlfile import read_text
 
 __all__ = [
@@ -79,90 +82,17 @@ __all__ = [
     "study_from_mapping",
 ]
 
-#: Legend units a study may ask for: name -> (SI unit of the parameter, factor SI -> shown).
-DISPLAY_UNITS: dict[str, tuple[str, float]] = {
-    "N/m": ("N/m", 1.0), "kN/m": ("N/m", 1e-3),
-    "N s/m": ("N s/m", 1.0), "kN s/m": ("N s/m", 1e-3),
-    "Pa": ("Pa", 1.0), "kPa": ("Pa", 1e-3), "bar": ("Pa", 1e-5), "1e5 Pa": ("Pa", 1e-5),
-    "m": ("m", 1.0), "mm": ("m", 1e3),
-    "kg": ("kg", 1.0), "K": ("K", 1.0),
-    "m^3": ("m^3", 1.0), "L": ("m^3", 1e3),
-    "-": ("-", 1.0),
-}
-
 #: The paper's studies (Figures 4-9), in the paper's order, plus the valve optimum.
 PAPER_STUDIES = ("fig4_stiffness", "fig5_damping", "fig6_pressure", "fig7_process",
                  "fig8_valve_diameter", "fig9_control", "valve_optimum")
 
-_NAME_PATTERN = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-
+#: The keys of each table of a frequency study ([[sweep]]: airsusp.studies.schema).
 _TABLE_KEYS: dict[str, tuple[str, ...]] = {
-    "study": ("kind", "name", "title", "paper_figure", "description", "base", "model"),
+    "study": STUDY_KEYS,
     "control": ("controller", "fixed_valve_at_d_max"),
     "frequency": ("min", "max", "points", "values"),
     "excitation": ("amplitude", "multisine"),
 }
-_SWEEP_KEYS = ("parameter", "values", "legend_unit")
-#: Study kinds: ``frequency`` (stepped sine and multisine, :class:`Study`) and
-#: ``road`` (time-domain runs on roads, :class:`airsusp.studies.road_spec.RoadStudy`).
-STUDY_KINDS = ("frequency", "road")
-
-
-@dataclass(frozen=True)
-class SweepAxis:
-    """One swept parameter of a study.
-
-    Attributes
-    ----------
-    parameter : str
-        Public parameter name (``spring_stiffness`` ...).
-    values : tuple
-        Its values, SI units (strings for ``force_law``, ``air_spring``).
-    legend_unit : str
-        Unit shown in legends, a key of :data:`DISPLAY_UNITS` compatible with
-        the parameter's SI unit (default: the SI unit).
-    """
-
-    parameter: str
-    values: tuple
-    legend_unit: str = ""
-
-    def __post_init__(self) -> None:
-        where = f"sweep.{self.parameter}"
-        if self.parameter not in SCALAR_NAMES:
-            raise ParameterError("sweep.parameter", self.parameter,
-                                 "a parameter name; known: " + ", ".join(SCALAR_NAMES))
-        values = tuple(self.values) if isinstance(self.values, list | tuple | np.ndarray) \
-            else None
-        if not values:
-            raise ParameterError(f"{where}.values", self.values, "a non-empty list")
-        if self.parameter in STRING_NAMES:
-            if not all(isinstance(v, str) for v in values):
-                raise ParameterError(f"{where}.values", self.values, "a list of strings")
-        else:
-            checked = []
-            for value in values:
-                if isinstance(value, bool) or not isinstance(value, int | float | np.number) \
-                        or not math.isfinite(float(value)):
-                    raise ParameterError(f"{where}.values", value, "finite numbers (SI units)")
-                checked.append(float(value))
-            values = tuple(checked)
-        if len(set(values)) != len(values):
-            raise ParameterError(f"{where}.values", self.values, "distinct values")
-        object.__setattr__(self, "values", values)
-        si_unit = PARAMETER_UNITS[self.parameter][0]
-        unit = self.legend_unit or si_unit
-        if self.parameter not in STRING_NAMES:
-            if unit not in DISPLAY_UNITS or DISPLAY_UNITS[unit][0] != si_unit:
-                allowed = [u for u, (si, _) in DISPLAY_UNITS.items() if si == si_unit]
-                raise ParameterError(f"{where}.legend_unit", self.legend_unit,
-                                     "one of " + ", ".join(allowed or [si_unit]))
-        object.__setattr__(self, "legend_unit", unit)
-
-    @property
-    def unit(self) -> str:
-        """SI unit of the parameter."""
-        return PARAMETER_UNITS[self.parameter][0]
 
 
 @dataclass(frozen=True)
@@ -212,7 +142,7 @@ class Study:
     source: str = ""
 
     def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or not _NAME_PATTERN.match(self.name):
+        if not isinstance(self.name, str) or not NAME_PATTERN.match(self.name):
             raise ParameterError("study.name", self.name,
                                  "an identifier: a letter, then letters, digits or '_'")
         axes = tuple(self.axes)
@@ -315,44 +245,8 @@ class Study:
 
 
 # ----------------------------------------------------------------------------------
-def _check_keys(table: Any, allowed: tuple[str, ...], where: str) -> dict[str, Any]:
-    if not isinstance(table, dict):
-        raise ParameterError(where, table, "a TOML table")
-    for key in table:
-        if key not in allowed:
-            raise ParameterError(f"{where}.{key}", table[key],
-                                 "a known key of [" + where + "]: " + ", ".join(allowed))
-    return table
-
-
-def _text(table: dict[str, Any], key: str, where: str, default: str = "") -> str:
-    value = table.get(key, default)
-    if not isinstance(value, str):
-        raise ParameterError(f"{where}.{key}", value, "a string")
-    return value
-
-
-def _base_parameters(document: dict[str, Any], study: dict[str, Any]) -> Parameters:
-    try:
-        base = load_preset(_text(study, "base", "study", "paper-default"))
-    except ParameterError as exc:
-        raise ParameterError("study.base", exc.value, exc.allowed) from None
-    changes: dict[str, Any] = {}
-    for key, value in _check_keys(document.get("parameters", {}), SCALAR_NAMES,
-                                  "parameters").items():
-        changes[key] = value
-    if "geometry" in document:
-        if not isinstance(document["geometry"], dict):
-            raise ParameterError("geometry", document["geometry"], "a TOML table [geometry]")
-        changes["geometry"] = geometry_from_mapping(document["geometry"])
-    try:
-        return dataclasses.replace(base, **changes)
-    except ParameterError as exc:
-        raise ParameterError(f"parameters.{exc.name}", exc.value, exc.allowed) from None
-
-
 def _frequency_grid(table: dict[str, Any]) -> tuple[float, ...]:
-    table = _check_keys(table, _TABLE_KEYS["frequency"], "frequency")
+    table = check_keys(table, _TABLE_KEYS["frequency"], "frequency")
     if "values" in table:
         if set(table) - {"values"}:
             raise ParameterError("frequency.values", table["values"],
@@ -377,21 +271,6 @@ def _frequency_grid(table: dict[str, Any]) -> tuple[float, ...]:
     grid = np.geomspace(numbers["min"], numbers["max"], numbers["points"]) \
         if numbers["points"] > 1 else np.array([float(numbers["min"])])
     return tuple(float(f) for f in grid)
-
-
-def _sweep_axes(document: dict[str, Any]) -> tuple[SweepAxis, ...]:
-    """The ``[[sweep]]`` tables of a study document."""
-    sweeps = document.get("sweep", [])
-    if not isinstance(sweeps, list):
-        raise ParameterError("sweep", sweeps, "an array of tables [[sweep]]")
-    axes = []
-    for entry in sweeps:
-        entry = _check_keys(entry, _SWEEP_KEYS, "sweep")
-        if "parameter" not in entry or "values" not in entry:
-            raise ParameterError("sweep", entry, "parameter = \"...\" and values = [...]")
-        axes.append(SweepAxis(entry["parameter"], entry["values"],
-                              _text(entry, "legend_unit", "sweep")))
-    return tuple(axes)
 
 
 def study_from_mapping(document: dict[str, Any], source: str = "") -> Any:
@@ -430,13 +309,13 @@ def study_from_mapping(document: dict[str, Any], source: str = "") -> Any:
                                  "[frequency], [excitation]")
     if "study" not in document:
         raise ParameterError("study", None, "a [study] table with at least name = ...")
-    study = _check_keys(document["study"], _TABLE_KEYS["study"], "study")
+    study = check_keys(document["study"], _TABLE_KEYS["study"], "study")
     if "name" not in study:
         raise ParameterError("study.name", None, "an identifier, e.g. name = \"my_study\"")
-    control = _check_keys(document.get("control", {}), _TABLE_KEYS["control"], "control")
-    excitation = _check_keys(document.get("excitation", {}), _TABLE_KEYS["excitation"],
+    control = check_keys(document.get("control", {}), _TABLE_KEYS["control"], "control")
+    excitation = check_keys(document.get("excitation", {}), _TABLE_KEYS["excitation"],
                              "excitation")
-    axes = _sweep_axes(document)
+    axes = sweep_axes(document)
     controller = control.get("controller", "fixed")
     if isinstance(controller, list):
         controller = tuple(controller)
@@ -446,15 +325,15 @@ def study_from_mapping(document: dict[str, Any], source: str = "") -> Any:
         name=study["name"],
         axes=axes,
         frequency=_frequency_grid(document.get("frequency", {})),
-        base=_base_parameters(document, study),
+        base=base_parameters(document, study),
         controller=controller,
         amplitude=excitation.get("amplitude", 0.012),
         multisine=excitation.get("multisine", True),
-        model=_text(study, "model", "study", "quarter1"),
+        model=table_text(study, "model", "study", "quarter1"),
         fixed_valve_at_d_max=control.get("fixed_valve_at_d_max", False),
-        title=_text(study, "title", "study"),
-        description=_text(study, "description", "study"),
-        paper_figure=_text(study, "paper_figure", "study"),
+        title=table_text(study, "title", "study"),
+        description=table_text(study, "description", "study"),
+        paper_figure=table_text(study, "paper_figure", "study"),
         source=source,
     )
 
