@@ -1,7 +1,7 @@
 """The half car's describing-function analysis: orifices linearised at a road amplitude.
 
-The linearised half car (:mod:`airsusp.models.halfcar_linear`, docs/halfcar.md
-section 4) takes each orifice at its small-signal conductance by default.
+The linearised half car (:mod:`airsusp.models.halfcar_linear`) takes each
+orifice at its small-signal conductance by default.
 :func:`halfcar_describing_response` instead makes the three conductances
 (front valve, rear valve, interconnect) consistent with the pressure
 differences the motion itself drives across them, each at its

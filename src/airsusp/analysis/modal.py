@@ -35,9 +35,9 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from airsusp.analysis.frequency_response import validate_frequencies
 from airsusp.errors import ParameterError
 from airsusp.models import get_model
+from airsusp.models.linearisation import validate_frequencies
 from airsusp.models.state_space import LinearSystem
 from airsusp.params import parameters_to_mapping
 
