@@ -59,7 +59,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("analysis", ("airsusp.analysis", "airsusp.analysis.*")),
     ("applications", ("airsusp.studies", "airsusp.studies.*", "airsusp.report",
                       "airsusp.report.*", "airsusp.plotting", "airsusp.plotting_atlas",
-                      "airsusp.results_folder")),
+                      "airsusp.results_folder", "airsusp.system")),
     ("cli", ("airsusp.cli", "airsusp.cli.*", "airsusp.__main__")),
     ("package", ("airsusp",)),
 )

@@ -44,8 +44,8 @@ if TYPE_CHECKING:
     from airsusp.result import SimulationResult
     from airsusp.roads import bump_road, iso8608_profile, iso8608_psd, parse_road, step_road
     from airsusp.simulation import simulate
-    from airsusp.system import System
     from airsusp.studies import RoadStudy, Study, SweepAxis, load_study, run_studies, sweep
+    from airsusp.system import System
     from airsusp.vehicle_params import HalfCarParameters
 
 __all__ = [

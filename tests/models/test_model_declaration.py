@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import airsusp
+from airsusp.engine.specialise import for_model
 from airsusp.models import MODELS
 from airsusp.models.compiled import (
     model_lower_velocity,
@@ -69,11 +70,15 @@ def test_declared_lower_end_matches_the_compiled_functions(spec):
     u, v = 0.3, -0.7
     lower_v = v if spec.lower_velocity_index == INPUT else y[spec.lower_velocity_index]
     lower_z = u if spec.lower_displacement_index == INPUT else y[spec.lower_displacement_index]
+    # the hook templates as a kernel's copy for the model binds them
+    lower_velocity, spring_deflection, response_index = (
+        for_model(hook, spec) for hook in (model_lower_velocity, model_spring_deflection,
+                                           model_response_index))
     assert spec.lower_velocity(y, v) == lower_v
-    assert model_lower_velocity(spec.code, y, v) == lower_v
+    assert lower_velocity(spec.code, y, v) == lower_v
     assert spec.spring_deflection(y, u) == y[spec.response_index] - lower_z
-    assert model_spring_deflection(spec.code, y, u) == spec.spring_deflection(y, u)
-    assert model_response_index(spec.code) == spec.response_index
+    assert spring_deflection(spec.code, y, u) == spec.spring_deflection(y, u)
+    assert response_index(spec.code) == spec.response_index
     assert spec.base_excited == (spec.lower_velocity_index == INPUT)
 
 
@@ -90,7 +95,7 @@ def test_compiled_selection_calls_the_declared_right_hand_side(spec):
     args = (*spec.pack(params), np.full(spec.channel_count, 0.005),
             np.tile([0.002, 0.05], spec.road_tracks))
     own, selected = np.empty_like(y), np.empty_like(y)
-    assert spec.rhs(y, own, *args) == model_rhs(spec.code, y, selected, *args)
+    assert spec.rhs(y, own, *args) == for_model(model_rhs, spec)(spec.code, y, selected, *args)
     assert np.array_equal(own, selected)
 
 

@@ -11,8 +11,8 @@ copy with the one model inlined where the template was. A function that
 reaches no hook (dense output, the error norm, the tableau) is not copied:
 one compiled version serves every model.
 
-So ``tf`` on ``quarter1`` compiles no half-car code, and a new model adds
-nothing to another model's compile. Each copy is cached on disk under its
+So a command on one model compiles no other model's code, and a new model
+adds nothing to another model's compile. Each copy is cached on disk under its
 model's name, keyed on what it compiles (:mod:`airsusp._numba_cache`).
 
 Numba resolves a global at compile time from the function's ``__globals__``,

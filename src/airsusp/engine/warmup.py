@@ -1,7 +1,7 @@
 """The compiled engines' first compile: per model, the batch engine split over processes.
 
 Every kernel is a model's own copy (:mod:`airsusp.engine.specialise`): a
-run of ``quarter1`` compiles ``quarter1``'s kernels only. The batch
+run of one model compiles that model's kernels only. The batch
 engine's pieces call one another through first-class function pointers
 (:mod:`airsusp.engine.batch`), so each compiles on its own: the
 steady-state search (``steady_state_case``, about half of the work), and
@@ -14,7 +14,7 @@ shared on-disk cache (numba ``cache=True``, folder and keys from
 A part that fails in its process (no ``subprocess``, a read-only cache)
 simply compiles in the calling process. Set ``AIRSUSP_PARALLEL_COMPILE=0``
 to turn it off. Run a part by hand: ``python -m airsusp.engine.warmup
-steady quarter1``; build every kernel ahead of time: ``airsusp compile``.
+steady MODEL``; build every kernel ahead of time: ``airsusp compile``.
 
 :func:`prepare` is what callers use: it makes an engine ready to run a
 model in this process (compiles or loads every kernel the runs will call:
