@@ -24,7 +24,7 @@ Workloads: ``paper`` — every run of ``airsusp reproduce`` (the paper's
 studies at 100 points); ``large`` — a design grid of stiffness x damping x
 pressure x 100 frequencies (20,000 runs by default; fixed valve and the
 direct law). Every timing is warm (the kernel cache loaded, the workers
-warmed by the engine's worker plugin before the clock starts) and taken in
+warmed before the clock starts) and taken in
 this one process, so the ratios compare like with like.
 
 * ``overhead_per_chunk_s = (dask_1_worker_s - in_process_1_thread_s) / chunks_1_worker``
@@ -121,7 +121,7 @@ def _dask(cases, workers: int):
     start = time.perf_counter()
     with cluster_client(workers=workers) as client:
         runner = DaskRunner(client, store=Path(tempfile.mkdtemp()) / "s.zarr")
-        runner(cases[:workers])  # warm the workers (plugin) before the clock starts
+        runner(cases[:workers])  # warm the workers before the clock starts
         started = time.perf_counter() - start
         runner = DaskRunner(client, store=Path(tempfile.mkdtemp()) / "s.zarr")
         clock = time.time()
@@ -236,7 +236,7 @@ def chunk_overhead(chunks: int = 200) -> dict:
         for label, store in (("no_store", None), ("store", True)):
             runner = DaskRunner(client, chunk_size=1, record_failures=False,
                                 store=Path(tempfile.mkdtemp()) / "o.zarr" if store else None)
-            runner.map_runs(2, _empty_chunk, lambda indices: indices)  # the plugin, warm
+            runner.map_runs(2, _empty_chunk, lambda indices: indices)  # the workers, warm
             runner.store = Path(tempfile.mkdtemp()) / "o.zarr" if store else None
             cpu = time.process_time()
             _, seconds = _timed(lambda r=runner: r.map_runs(chunks, _empty_chunk,

@@ -19,7 +19,8 @@ import difflib
 from collections.abc import Iterable
 
 __all__ = ["AirsuspError", "ArgumentTypeError", "ChatteringError", "ImplausibleParameterWarning",
-           "ParameterError", "PhysicalRangeError", "did_you_mean", "require_type", "unknown_name"]
+           "MissingExtraError", "ParameterError", "PhysicalRangeError", "did_you_mean",
+           "require_type", "unknown_name"]
 
 
 class AirsuspError(Exception):
@@ -62,6 +63,42 @@ class ArgumentTypeError(ParameterError, TypeError):
     Both a :class:`ParameterError` (same message: name, value, what is
     allowed) and a :class:`TypeError`.
     """
+
+
+class MissingExtraError(ParameterError, ImportError):
+    """An option that needs an optional extra whose packages are not installed.
+
+    Both a :class:`ParameterError` (the command line: one line, exit 2) and
+    an :class:`ImportError`. The message names the option, the missing
+    packages and the command that installs them
+    (``pip install 'airsusp[distributed]'``).
+
+    Parameters
+    ----------
+    option : str
+        The option as the user spells it (``--workers``, ``client``).
+    missing : sequence of str
+        The packages that did not import.
+    extra : str
+        The extra that installs them.
+    """
+
+    def __init__(self, option: str, missing: Iterable[str], extra: str = "distributed"
+                 ) -> None:
+        self.option = option
+        self.missing = tuple(missing)
+        self.extra = extra
+        self.install = f"pip install 'airsusp[{extra}]'"
+        ParameterError.__init__(self, option, None, self.install)
+        packages = ", ".join(self.missing)
+        self.args = (f"{option} needs the {extra} extra ({packages} not installed): "
+                     f"{self.install}",)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+    def __reduce__(self):
+        return (type(self), (self.option, self.missing, self.extra))
 
 
 def require_type(name: str, value: object, types: type | tuple[type, ...], allowed: str

@@ -101,8 +101,9 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
     (:class:`airsusp.results_folder.ResultsFolder`). ``grids``: numbers of
     points of extra stepped-sine grids on which the report also judges the
     claims (see :func:`grid_studies`). With ``workers`` or ``scheduler`` the
-    runs go to a dask cluster in chunks (:mod:`airsusp.cli.cluster`); failed
-    runs are then listed and the command exits 1 after writing everything else.
+    runs go in chunks to this process's threads or to a dask cluster
+    (:mod:`airsusp.cli.cluster`); failed runs are then listed and the
+    command exits 1 after writing everything else.
     """
     if engine is not None and engine not in ENGINES:
         raise ParameterError("engine", engine, "one of " + ", ".join(ENGINES))
@@ -134,7 +135,7 @@ def run_and_write(studies: list[Study], out: Path, engine: str | None, quiet: bo
     meta = {
         "command": command,
         "airsusp": __version__,
-        "engine": "dask" if runner is not None else (engine or DEFAULT_ENGINE),
+        "engine": runner.name if runner is not None else (engine or DEFAULT_ENGINE),
         "studies": ", ".join(s.name for s in studies),
         "runs": total,
         "stepped-sine points per curve": ", ".join(sorted({str(len(s.frequency))

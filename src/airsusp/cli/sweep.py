@@ -115,7 +115,7 @@ def run_road_and_write(study, out: Path, engine: str | None, quiet: bool,
     check_run_count(study.runs, max_runs)
     start = time.perf_counter()
     with cluster.distributed_engine([study], out, *cluster_options) as runner:
-        if runner is None:  # in-process: a first compile gets its notice and phase
+        if runner is None or runner.in_process:  # a first compile: its notice and phase
             prepare_engine(engine, kind="time", quiet=quiet, model=getattr(study, "model", None))
         with tqdm(total=study.runs, file=sys.stderr, disable=quiet, unit="run",
                   dynamic_ncols=True, desc=study.name, mininterval=0.5) as bar:

@@ -19,9 +19,11 @@ it: a distributed sweep equals the in-process one bit for bit.
   whole units (:func:`run_units`: runs that must share a chunk).
 * **One core per dask thread**: a chunk runs numba on
   :func:`numba_threads` threads (``$NUMBA_NUM_THREADS`` of the worker, else 1).
-* **Warm workers**: a worker plugin compiles (or loads from the kernel
-  cache) the batch engine when a worker starts, before its first chunk:
-  once per worker, not once per chunk; a worker that restarts does it again.
+* **Warm workers**: before its first chunk of a study a worker compiles
+  (or loads from the kernel cache) the kernels the chunk runs (the study's
+  models; steady-state or time-domain), outside the chunk's clock, so that
+  the pilot measures the runs and not the loading; once per worker, and
+  again on a worker that restarts.
 * **Failures**: a worker that dies mid-chunk loses nothing; the scheduler
   re-runs the chunk elsewhere (task ``retries`` and the scheduler's
   ``allowed-failures``). A run that fails deterministically (it leaves the
@@ -30,34 +32,113 @@ it: a distributed sweep equals the in-process one bit for bit.
   atomically with its run indices, into a :class:`~airsusp.engine.store.RunStore`;
   a resumed sweep computes only the runs the store does not hold.
 
+* **One machine**: :class:`LocalRunner` computes the same chunks in this
+  process on numba threads, with the same store and resume: on a single
+  machine a local cluster only adds its start, its processes and the
+  traffic of every chunk to the in-process engine, which already runs on
+  every core (``airsusp sweep --workers N`` uses it; docs/scaling.md).
+
+dask, distributed and zarr are the ``distributed`` extra
+(``pip install 'airsusp[distributed]'``); nothing imports them before a
+cluster or a store is asked for, and :func:`require_extra` names the extra
+when they are missing.
+
 docs/scaling.md has the measured figures and what 10^7 runs would cost.
 """
 
 from __future__ import annotations
 
 import functools
+import importlib.util
 import math
 import os
 import sys
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from airsusp.engine.cases import Case, SteadyOptions, SteadyState
-from airsusp.errors import ParameterError, PhysicalRangeError
+from airsusp.errors import MissingExtraError, ParameterError, PhysicalRangeError
 
 __all__ = [
+    "EXTRA_MODULES",
     "ChunkStats",
     "DaskRunner",
+    "LocalRunner",
     "RunFailure",
     "cluster_client",
+    "missing_extra",
+    "prepare_kernels",
+    "require_extra",
     "run_dask",
     "scheduler_from_environment",
+    "worker_address",
 ]
+
+#: The packages of the ``distributed`` extra (``pip install 'airsusp[distributed]'``).
+EXTRA_MODULES = ("dask", "distributed", "zarr")
+
+
+def _installed(name: str) -> bool:
+    """Whether ``name`` can be imported (without importing it)."""
+    if name in sys.modules:
+        return sys.modules[name] is not None  # None: import blocked
+    try:
+        return importlib.util.find_spec(name) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def missing_extra(modules: Iterable[str] = EXTRA_MODULES) -> list[str]:
+    """The packages of the ``distributed`` extra that are not installed."""
+    return [name for name in modules if not _installed(name)]
+
+
+def require_extra(option: str, modules: Iterable[str] = EXTRA_MODULES) -> None:
+    """Raise :class:`~airsusp.errors.MissingExtraError` naming ``option`` if the extra is missing.
+
+    Parameters
+    ----------
+    option : str
+        What asked for the distributed layer, as the user spelt it
+        (``--workers``, ``$AIRSUSP_SCHEDULER``, ``client``).
+    modules : iterable of str
+        The packages it needs (default all of :data:`EXTRA_MODULES`).
+    """
+    missing = missing_extra(modules)
+    if missing:
+        raise MissingExtraError(option, missing)
+
+
+def worker_address() -> str:
+    """The address of the dask worker running this code, ``"local"`` outside one.
+
+    Does not import ``distributed`` where nothing has (the in-process runner).
+    """
+    if sys.modules.get("distributed") is None:
+        return "local"
+    try:
+        from distributed import get_worker
+
+        return get_worker().address
+    except (ImportError, ValueError):
+        return "local"
+
+
+def prepare_kernels(kind: str, models: Sequence[str], engine: str | None = "batch",
+                    notify: Callable[[str], None] | None = None) -> float:
+    """Compile or load the kernels a chunk calls, for each model; the seconds it took.
+
+    :func:`airsusp.engine.warmup.prepare` per model (a no-op once this
+    process has them): run on a worker before a chunk's clock starts.
+    """
+    from airsusp.engine.warmup import prepare
+
+    return sum(prepare(engine, notify, kind=kind, model=model) for model in models)
 
 #: Environment variable naming the scheduler to attach to.
 SCHEDULER_VARIABLE = "AIRSUSP_SCHEDULER"
@@ -173,6 +254,7 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
     if workers is None and scheduler is None:
         yield None
         return
+    require_extra("workers" if workers is not None else "scheduler")
     import dask
     from distributed import Client, LocalCluster
 
@@ -228,23 +310,6 @@ def _check_scheduler_address(scheduler: str) -> None:
                              f"tcp://host:8786 ({reason[:120]})") from None
 
 
-def _warm_plugin():
-    from distributed.diagnostics.plugin import WorkerPlugin
-
-    class AirsuspWarmUp(WorkerPlugin):
-        """Compile or load the batch engine when a worker starts."""
-
-        name = "airsusp-warm-up"
-
-        def setup(self, worker) -> None:  # noqa: D401 - dask's hook
-            from airsusp.engine.warmup import PARTS, compile_part
-
-            for part in PARTS:  # the default model's; another's load with its first chunk
-                compile_part(part)
-
-    return AirsuspWarmUp()
-
-
 def numba_threads() -> int:
     """numba threads a chunk uses on a worker: ``$NUMBA_NUM_THREADS`` there, else 1.
 
@@ -266,16 +331,27 @@ def numba_threads() -> int:
     return max(1, min(wanted, numba.config.NUMBA_NUM_THREADS))
 
 
-def _on_worker(work: Callable, payload: Any) -> tuple:
-    """One chunk on a worker: ``work(payload)`` with :func:`numba_threads`, timed.
+def _on_worker(work: Callable, payload: Any, warm: Callable | None = None) -> tuple:
+    """One chunk on a worker: :func:`_run_chunk` on :func:`numba_threads` threads."""
+    return _run_chunk(work, payload, numba_threads(), warm)
 
-    Returns ``work``'s ``(fields, errors, worker, seconds)`` followed by the
-    process CPU time of the chunk and its wall-clock start and end.
+
+def _run_chunk(work: Callable, payload: Any, threads: int, warm: Callable | None = None
+               ) -> tuple:
+    """``work(payload)`` on ``threads`` numba threads, timed; ``warm()`` first, untimed.
+
+    ``warm`` compiles or loads the kernels the chunk calls (a no-op once
+    this process has them), so that neither the chunk's time nor the pilot's
+    per-run cost includes the loading. Returns ``work``'s ``(fields,
+    errors, worker, seconds)`` followed by the process CPU time of the chunk
+    and its wall-clock start and end.
     """
     import numba
 
+    if warm is not None:
+        warm()
     previous = numba.get_num_threads()
-    numba.set_num_threads(numba_threads())  # per calling thread: this task's
+    numba.set_num_threads(threads)  # per calling thread: this task's
     started = time.time()
     cpu = time.process_time()
     try:
@@ -348,13 +424,7 @@ def _steady_chunk(payload: list[tuple], options: SteadyOptions, lines: int
             for i, state in zip(unit, solved, strict=True):
                 states[int(i)] = state
     fields = _encode_states(states, lines)
-    try:
-        from distributed import get_worker
-
-        worker = get_worker().address
-    except (ImportError, ValueError):
-        worker = "local"
-    return fields, errors, worker, time.perf_counter() - start
+    return fields, errors, worker_address(), time.perf_counter() - start
 
 
 def _encode_states(states: Sequence[SteadyState | None], lines: int) -> dict[str, np.ndarray]:
@@ -464,6 +534,13 @@ class DaskRunner:
     failures: list[RunFailure] = field(default_factory=list)
     chunks: list[ChunkStats] = field(default_factory=list)
 
+    #: Engine name in the results' attributes.
+    name: ClassVar[str] = "dask"
+    #: How the runner introduces itself on stderr.
+    label: ClassVar[str] = "dask"
+    #: Whether the chunks run in this process (:class:`LocalRunner`).
+    in_process: ClassVar[bool] = False
+
     def __post_init__(self) -> None:
         if self.chunk_size is not None and not (
                 isinstance(self.chunk_size, int) and self.chunk_size >= 1):
@@ -491,10 +568,12 @@ class DaskRunner:
         # response it reports change what a run computes.
         payload = [(c.params, c.excitation, c.controller.name, c.model.name, c.tracks,
                     c.output) for c in cases]
+        models = tuple(dict.fromkeys(c.model.name for c in cases))
         fields, errors = self.map_runs(
             len(cases), functools.partial(_steady_chunk, options=options, lines=lines),
             lambda indices: [payload[i] for i in indices], progress,
-            units=run_units(cases, options))
+            units=run_units(cases, options),
+            warm=functools.partial(prepare_kernels, "steady", models))
         results = []
         for index, case in enumerate(cases):
             error = errors.get(index)
@@ -509,7 +588,8 @@ class DaskRunner:
 
     def map_runs(self, count: int, work: Callable, payload_of: Callable[[np.ndarray], Any],
                  progress: Callable[[int], None] | None = None,
-                 units: Sequence[np.ndarray] | None = None
+                 units: Sequence[np.ndarray] | None = None,
+                 warm: Callable | None = None,
                  ) -> tuple[dict[str, np.ndarray], dict[int, Any]]:
         """Run ``count`` runs in chunks on the cluster (and the store); gather their fields.
 
@@ -529,6 +609,10 @@ class DaskRunner:
             A partition of the runs into groups that a chunk never splits
             (:func:`run_units`); default every run alone. A unit with any
             run missing from the store is computed whole.
+        warm : callable, optional
+            Compiles or loads the kernels ``work`` calls (``warm(notify=...)``
+            accepted, a no-op once loaded): called where a chunk runs, before
+            its clock starts (:func:`prepare_kernels`).
 
         Returns
         -------
@@ -555,21 +639,21 @@ class DaskRunner:
                 progress(gathered.done_count)
         todo = _Units.of(count, units).missing(gathered.missing())
         if todo.runs:
-            self._compute(todo, work, payload_of, gathered, store, progress)
+            self._compute(todo, work, payload_of, gathered, store, progress, warm)
         return gathered.fields, gathered.errors
 
     def _compute(self, todo: _Units, work: Callable, payload_of: Callable,
                  gathered: _Gathered, store: Any,
-                 progress: Callable[[int], None] | None) -> None:
+                 progress: Callable[[int], None] | None, warm: Callable | None = None
+                 ) -> None:
         from distributed import as_completed
 
         client = self.client
-        client.register_plugin(_warm_plugin())
         workers = max(1, len(client.scheduler_info().get("workers", {})))
         pending: dict[Any, np.ndarray] = {}
 
         def submit(indices: np.ndarray):
-            future = client.submit(_on_worker, work, payload_of(indices), retries=3,
+            future = client.submit(_on_worker, work, payload_of(indices), warm, retries=3,
                                    pure=False)
             pending[future] = indices
             return future
@@ -606,7 +690,12 @@ class DaskRunner:
     def _collect(self, future: Any, indices: np.ndarray, gathered: _Gathered, store: Any,
                  progress: Callable[[int], None] | None) -> None:
         start = time.perf_counter()
-        fields, chunk_errors, worker, elapsed, cpu, started, finished = future.result()
+        self._record(future.result(), indices, gathered, store, progress, start)
+
+    def _record(self, result: tuple, indices: np.ndarray, gathered: _Gathered, store: Any,
+                progress: Callable[[int], None] | None, start: float) -> None:
+        """Store, gather and count one finished chunk (``_run_chunk``'s result)."""
+        fields, chunk_errors, worker, elapsed, cpu, started, finished = result
         by_index = {int(indices[k]): error for k, error in chunk_errors.items()}
         if store is not None:
             store.write_chunk(indices, fields, {k: str(v) for k, v in by_index.items()},
@@ -622,6 +711,91 @@ class DaskRunner:
 
 #: Shortest chunk the guided schedule makes, in seconds of one worker [s].
 _SHORTEST_CHUNK = 0.5
+
+
+@dataclass
+class LocalRunner(DaskRunner):
+    """The chunks of :class:`DaskRunner` computed in this process, on numba threads.
+
+    What ``airsusp sweep --workers N`` runs (no ``--scheduler``): on one
+    machine the in-process engine already keeps every core busy (a chunk's
+    runs go to the compiled kernel in blocks, one run per numba thread, the
+    GIL released), so a local dask cluster can only add to it (starting
+    ``N`` interpreters that each import and load the kernels, shipping every
+    chunk). The store, ``--resume``, the failure records and the per-chunk
+    statistics are the same as on a cluster, and so are the numbers.
+
+    Parameters
+    ----------
+    threads : int
+        numba threads (at most numba's pool, ``$NUMBA_NUM_THREADS``, default
+        the cores).
+    notify : callable, optional
+        Called with a line before a first (cold) compile.
+    target_seconds : float
+        Wanted duration of one chunk [s]: the store write and the refill of
+        the engine's pipeline at a chunk's start are a fixed cost per chunk.
+
+    The other parameters are :class:`DaskRunner`'s (``client`` unused).
+    """
+
+    client: Any = None
+    target_seconds: float = 5.0
+    threads: int = 1
+    notify: Callable[[str], None] | None = None
+
+    name: ClassVar[str] = "batch"
+    label: ClassVar[str] = "in-process"
+    in_process: ClassVar[bool] = True
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not (isinstance(self.threads, int) and not isinstance(self.threads, bool)
+                and self.threads >= 1):
+            raise ParameterError("threads", self.threads, "an integer >= 1")
+
+    @property
+    def thread_count(self) -> int:
+        """The numba threads the chunks run on: ``threads``, at most numba's pool."""
+        import numba
+
+        return max(1, min(self.threads, numba.config.NUMBA_NUM_THREADS))
+
+    def _compute(self, todo: _Units, work: Callable, payload_of: Callable,
+                 gathered: _Gathered, store: Any,
+                 progress: Callable[[int], None] | None, warm: Callable | None = None
+                 ) -> None:
+        threads = self.thread_count
+        worker = f"in-process ({threads} threads)"
+        if warm is not None:
+            warm(notify=self.notify)
+
+        def run(indices: np.ndarray) -> ChunkStats:
+            start = time.perf_counter()
+            result = _run_chunk(work, payload_of(indices), threads)
+            self._record((result[0], result[1], worker, *result[3:]), indices, gathered,
+                         store, progress, start)
+            return self.chunks[-1]
+
+        if self.chunk_size is not None:
+            for part in todo.strided(self.chunk_size):
+                run(part)
+            return
+        # Units in a fixed shuffle (each chunk a sample of the study); the
+        # first chunk one block per thread (the engine's block: 8 runs per
+        # thread), each next one target_seconds at the cost per run measured
+        # on the chunks so far.
+        order = todo._take(np.random.default_rng(0).permutation(todo.ends.size))
+        start, size = 0, 8 * threads
+        done_runs, busy = 0, 0.0
+        while start < order.runs:
+            last = min(int(np.searchsorted(order.ends, start + size)), order.ends.size - 1)
+            end = int(order.ends[last])
+            stats = run(np.sort(order.flat[start:end]))
+            start = end
+            done_runs += stats.runs
+            busy += stats.elapsed
+            size = max(1, int(self.target_seconds * done_runs / max(busy, 1e-9)))
 
 
 class _Units:
@@ -670,15 +844,15 @@ class _Units:
         hit = np.logical_or.reduceat(wanted[self.flat], self._starts()) if self.runs else []
         return self._take(np.flatnonzero(hit))
 
-    def pilot(self, workers: int) -> tuple[list[np.ndarray], _Units]:
+    def pilot(self, workers: int, runs: int = 4) -> tuple[list[np.ndarray], _Units]:
         """One small pilot chunk per worker (a strided sample of units), and the rest.
 
-        About 4 runs per worker (at least one unit), not more than a quarter
-        of the units.
+        About ``runs`` runs per worker (at least one unit), not more than a
+        quarter of the units.
         """
         count = self.ends.size
         per_unit = self.runs / max(count, 1)
-        pilot_size = max(1, min(round(4 / per_unit), count // (4 * workers)))
+        pilot_size = max(1, min(round(runs / per_unit), count // (4 * workers)))
         step = max(1, count // (pilot_size * workers))
         chosen = np.arange(0, count, step)[:pilot_size * workers]
         rest = np.setdiff1d(np.arange(count), chosen, assume_unique=True)
@@ -778,6 +952,7 @@ def failure_table(failures: Sequence[RunFailure]) -> str:
 
 
 def _default_client():
+    require_extra("engine='dask'")
     from distributed import Client
 
     try:

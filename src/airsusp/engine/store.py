@@ -63,6 +63,17 @@ class ChunkRecord:
     elapsed: float
 
 
+def _zarr():
+    """The zarr module; :class:`~airsusp.errors.MissingExtraError` without the extra."""
+    try:
+        import zarr
+    except ImportError:
+        from airsusp.errors import MissingExtraError
+
+        raise MissingExtraError("store", ["zarr"]) from None
+    return zarr
+
+
 class RunStore:
     """Finished chunks of one study on disk (zarr), for streaming and ``--resume``.
 
@@ -79,7 +90,7 @@ class RunStore:
     """
 
     def __init__(self, path: str | Path, key: Mapping[str, Any], resume: bool = False):
-        import zarr
+        zarr = _zarr()
 
         self.path = Path(path)
         self.key = json.loads(json.dumps(dict(key)))
@@ -122,7 +133,7 @@ class RunStore:
 
     def done(self) -> np.ndarray:
         """Indices of the runs already in the store (sorted, unique)."""
-        import zarr
+        zarr = _zarr()
 
         indices = [np.asarray(zarr.open_array(str(self._chunks / name / "run_index"),
                                               mode="r")[:])
@@ -134,7 +145,7 @@ class RunStore:
     def write_chunk(self, run_index: np.ndarray, fields: Mapping[str, np.ndarray],
                     errors: Mapping[int, str], worker: str = "", elapsed: float = 0.0) -> str:
         """Write one finished chunk atomically; return its name."""
-        import zarr
+        zarr = _zarr()
 
         existing = self.chunk_names()
         number = int(existing[-1][1:]) + 1 if existing else 0
@@ -154,7 +165,7 @@ class RunStore:
 
     def chunks(self) -> Iterator[ChunkRecord]:
         """Every finished chunk, in the order written."""
-        import zarr
+        zarr = _zarr()
 
         for name in self.chunk_names():
             group = zarr.open_group(str(self._chunks / name), mode="r")

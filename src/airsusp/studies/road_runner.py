@@ -238,23 +238,30 @@ def road_chunk(indices: np.ndarray, study: RoadStudy, engine: str = "batch"
         for column, name in enumerate(names):
             value = metrics[name]
             figures[position, column] = np.nan if value is None else value
-    try:
-        from distributed import get_worker
+    from airsusp.engine.distributed import worker_address
 
-        worker = get_worker().address
-    except (ImportError, ValueError):
-        worker = "local"
-    return ({"figures": figures, "chattered": chattered}, errors, worker,
+    return ({"figures": figures, "chattered": chattered}, errors, worker_address(),
             time.perf_counter() - start)
 
 
 def _run_road_study_on(runner, study: RoadStudy, engine: str,
                        progress: Callable[[int], None] | None) -> xr.Dataset:
-    """:func:`run_road_study` on a :class:`~airsusp.engine.distributed.DaskRunner`."""
+    """:func:`run_road_study` on a :class:`~airsusp.engine.distributed.DaskRunner`.
+
+    A chunk is made of whole roads: the runs of one (road, speed, seed,
+    parameter point), every law (neighbours in the run order), so that a
+    worker builds each road once, as in-process, rather than once per run.
+    """
+    from airsusp.engine.distributed import prepare_kernels
+
     cases = RoadCases(study)
+    laws = len(study.plan())
+    units = [np.arange(start, start + laws) for start in range(0, len(cases), laws)]
     fields, errors = runner.map_runs(len(cases), functools.partial(road_chunk, study=study,
                                                                    engine=engine),
-                                     lambda indices: indices, progress)
+                                     lambda indices: indices, progress, units=units,
+                                     warm=functools.partial(prepare_kernels, "time",
+                                                            (study.model,), engine))
     shape = study.shape
     values = {name: np.full(shape, np.nan) for name in study_metrics(study.model)}
     failed = np.zeros(shape, dtype=bool)
@@ -269,7 +276,8 @@ def _run_road_study_on(runner, study: RoadStudy, engine: str,
             continue
         for column, name in enumerate(values):
             values[name][where] = fields["figures"][index, column]
-    return road_dataset(study, values, failed, chattered, failure, "dask")
+    return road_dataset(study, values, failed, chattered, failure,
+                        engine if getattr(runner, "in_process", False) else "dask")
 
 
 def run_road_study(study: RoadStudy, engine: str | None = None,
