@@ -28,7 +28,8 @@ COMMANDS = typer.main.get_command(app).commands
 #: Options whose metavar is not a number's.
 _TEXT_METAVARS = {"NAME[,NAME]", "STUDY.toml ...", "NAME", "MM,MM,..."}
 #: Free-text or path options (no "bogus value" probe).
-_FREE_TEXT = {"--out", "--plot", "--config", "--set", "--road", "--show", "--valves"}
+_FREE_TEXT = {"--out", "--plot", "--config", "--set", "--road", "--show", "--valves",
+              "--cache-dir"}
 
 
 def options_of(command: str) -> dict[str, object]:
@@ -205,6 +206,9 @@ def _probes() -> list[Probe]:
             if option in options and "--overwrite" not in options:   # one file
                 add([option, f"a_file/x{suffix}"], option.lstrip("-"))
                 add([option, f"folder{suffix}"], option.lstrip("-"))
+        if "--cache-dir" in options:      # a folder to make: not a file, nor under one
+            add(["--cache-dir", "a_file"], "cache-dir")
+            add(["--cache-dir", "a_file/sub"], "cache-dir")
         if "--overwrite" in options:      # a results folder
             add(["--out", "a_file"], "out")
             add(["--out", "a_file/sub"], "out")
