@@ -141,7 +141,8 @@ def comparison_payload(dataset, road: str, speed: float, duration: float, seed: 
         error = str(law["failure"].values) or None
         row = {"run": str(label), "controller": str(law["controller"].values),
                "valve_diameter_m": None if math.isnan(diameter) else diameter,
-               "error": error, "chattered": bool(law["chattered"].values)}
+               # the ideal law slid (chattered): a result without figures
+               "error": error, "chattered": bool(law["sliding"].values)}
         for name in COMFORT_UNITS:
             if error:
                 row[name] = None
