@@ -148,7 +148,9 @@ def main() -> None:
     if options.baseline:
         folder = Path(tempfile.mkdtemp(prefix="airsusp-baseline-")) / "tree"
         try:
-            base = _figures(_baseline_tree(options.baseline, folder), only - {"edits"})
+            # (a commit before this script may lack ``airsusp compile``: not measured there)
+            base = _figures(_baseline_tree(options.baseline, folder),
+                            only - {"edits", "compile-all"})
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
                             str(folder)], capture_output=True)
