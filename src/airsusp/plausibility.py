@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from airsusp.errors import ImplausibleParameterWarning
-from airsusp.physics.constants import ATMOSPHERIC_PRESSURE
+from airsusp.physics.constants import ATMOSPHERIC_PRESSURE, STANDARD_GRAVITY
 
 __all__ = [
     "BALANCE_RATIO_LIMIT",
@@ -52,8 +52,6 @@ __all__ = [
     "warn_implausible",
 ]
 
-#: Standard acceleration of gravity g_n [m/s^2] (as analysis/spring_rate.py).
-STANDARD_GRAVITY = 9.80665
 
 #: The air spring carrying more than this many times the weight is implausible [-].
 BALANCE_RATIO_LIMIT = 2.0

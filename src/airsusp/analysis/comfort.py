@@ -50,6 +50,7 @@ from airsusp.errors import ParameterError
 from airsusp.models import get_model
 from airsusp.models.registry import DEFAULT_ROAD_MODEL
 from airsusp.params import Parameters
+from airsusp.physics.constants import STANDARD_GRAVITY
 from airsusp.physics.dissipation import throttling_power
 
 __all__ = [
@@ -77,8 +78,6 @@ __all__ = [
     "weighting_sos",
 ]
 
-#: Standard acceleration of gravity g_n [m/s^2] (3rd CGPM, 1901).
-STANDARD_GRAVITY = 9.80665
 
 #: Filter parameters of ISO 2631-1:1997 Annex A (Table A.1) [Hz] and [-];
 #: ``None`` for a stage the weighting does not have.

@@ -42,7 +42,7 @@ from typing import Any
 
 from airsusp.errors import ParameterError
 from airsusp.params import Parameters, axle_parameters
-from airsusp.physics.constants import ATMOSPHERIC_PRESSURE
+from airsusp.physics.constants import ATMOSPHERIC_PRESSURE, STANDARD_GRAVITY
 
 __all__ = [
     "FIRESTONE_HALF_STROKE",
@@ -60,8 +60,6 @@ FIRESTONE_HALF_STROKE = 0.0127
 #: Polytropic index of Firestone's dynamic spring rate formula [-] ([1]).
 FIRESTONE_POLYTROPIC_INDEX = 1.38
 
-#: Standard acceleration of gravity g_n [m/s^2] (CGPM 1901).
-STANDARD_GRAVITY = 9.80665
 
 
 @dataclass(frozen=True)

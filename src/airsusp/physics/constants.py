@@ -6,6 +6,7 @@ __all__ = [
     "ATMOSPHERIC_PRESSURE",
     "GAS_CONSTANT_AIR",
     "ORIFICE_GAMMA",
+    "STANDARD_GRAVITY",
     "critical_pressure_ratio",
 ]
 
@@ -14,6 +15,9 @@ GAS_CONSTANT_AIR = 287.06
 
 #: Standard atmospheric pressure, P_atm [Pa] (docs/model.md section 1, gauge force law).
 ATMOSPHERIC_PRESSURE = 101325.0
+
+#: Standard acceleration of gravity g_n [m/s^2] (3rd CGPM, 1901): the weight m g.
+STANDARD_GRAVITY = 9.80665
 
 #: Ratio of specific heats used for the orifice flow, gamma [-].
 #: The flow through an orifice is fast and isentropic, so it uses 1.4 whatever
